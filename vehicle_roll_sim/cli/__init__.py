@@ -1,0 +1,55 @@
+"""The offline command-line tool ``vrs``.
+
+Each subcommand lives in its own module exposing ``register(subparsers)``, which adds its
+parser and sets ``func`` to a callable ``(args) -> int``. ``--json`` prints exactly one JSON
+object on stdout; logs go to stderr. Exit code 2 for bad arguments or input files, 1 for a
+failed run, always with one clear line on stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from vehicle_roll_sim.errors import VrsError, VrsInputError
+
+# Subcommand modules, in the order they appear in --help. A module is listed here in the
+# same change that implements it.
+SUBCOMMANDS: tuple[str, ...] = ()
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one clear line, exit code 2
+        sys.stderr.write(f"vrs: error: {message}\n")
+        raise SystemExit(2)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="vrs", description="vehicle_roll_sim offline tools")
+    subparsers = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for name in SUBCOMMANDS:
+        module = importlib.import_module(f"vehicle_roll_sim.cli.{name}")
+        module.register(subparsers)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except VrsInputError as err:
+        sys.stderr.write(f"vrs {args.command}: error: {err}\n")
+        return 2
+    except VrsError as err:
+        sys.stderr.write(f"vrs {args.command}: failed: {err}\n")
+        return 1
+    except KeyboardInterrupt:
+        sys.stderr.write(f"vrs {args.command}: interrupted\n")
+        return 130
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
