@@ -1,0 +1,341 @@
+"""The simulation engine: fixed-step, compiled, deterministic runs of either model.
+
+* :func:`simulate` runs one parameter set through an input series and returns the outputs
+  resampled at the requested times (linear interpolation between integration steps).
+* :func:`simulate_batch` runs one scenario for N parameter sets in parallel on the
+  available cores (numba threads); it reports divergence per set instead of raising.
+* :class:`Stepper` advances one run piecewise (the node's lockstep mode) with exactly the
+  arithmetic of :func:`simulate`.
+
+Inputs are sampled onto the step grid ``t_k = k dt`` by linear interpolation of the input
+series (held constant after its last sample). A run that leaves the physical range
+(non-finite state, roll beyond 45 degrees, all wheels airborne) raises
+:class:`~vehicle_roll_sim.errors.SimulationDiverged` with the time and the state.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numba as nb
+import numpy as np
+
+from vehicle_roll_sim import kernel, model4, model14
+from vehicle_roll_sim.errors import ScenarioError, SimulationDiverged
+from vehicle_roll_sim.model14 import (
+    IN_DRIVE_TORQUE,
+    IN_ROAD_HEIGHT,
+    IN_ROAD_WHEEL_ANGLE_FL,
+    IN_ROAD_WHEEL_ANGLE_FR,
+    IN_ROLL_MOMENT_FRONT,
+    IN_ROLL_MOMENT_REAR,
+    IN_STEERING_WHEEL_ANGLE,
+    IN_TARGET_SPEED,
+    N_CHANNELS,
+    N_INPUTS,
+    POSE_CHANNELS,
+    ROLL_STATE_CHANNELS,
+    STATE_NAMES,
+    WHEEL_STATE_CHANNELS,
+)
+from vehicle_roll_sim.params import VehicleParameters
+from vehicle_roll_sim.series import InputSeries, RollSeries
+
+MODELS: dict[str, int] = {"14dof": kernel.MODEL_14DOF, "4dof": kernel.MODEL_4DOF}
+DEFAULT_DT = 1e-3  # s
+MIN_DT, MAX_DT = 1e-5, 5e-3  # s; above 5 ms the wheel-hop mode is no longer resolved
+
+_STATUS_TEXT = {
+    kernel.NON_FINITE: "the state became non-finite",
+    kernel.ROLL_LIMIT: "the roll angle exceeded 45 degrees",
+    kernel.AIRBORNE: "all four wheels left the ground",
+}
+
+
+def check_model(model: str) -> int:
+    try:
+        return MODELS[model]
+    except KeyError:
+        raise ScenarioError(f"unknown model '{model}'; choose one of: 4dof, 14dof") from None
+
+
+def check_dt(dt: float) -> float:
+    if not (math.isfinite(dt) and MIN_DT <= dt <= MAX_DT):
+        raise ScenarioError(f"step size dt = {dt!r} s is outside [{MIN_DT:g}, {MAX_DT:g}] s")
+    return float(dt)
+
+
+def coefficients(params: VehicleParameters, model: str) -> np.ndarray:
+    if check_model(model) == kernel.MODEL_14DOF:
+        return model14.coefficients(params)
+    return model4.coefficients(params)
+
+
+def initial_state(params: VehicleParameters, model: str, initial_speed: float) -> np.ndarray:
+    if not math.isfinite(initial_speed) or not 0.0 <= initial_speed <= 100.0:
+        raise ScenarioError(f"initial_speed = {initial_speed!r} m/s is outside [0, 100] m/s")
+    if check_model(model) == kernel.MODEL_14DOF:
+        return model14.initial_state(params, initial_speed)
+    return model4.initial_state(params, initial_speed)
+
+
+def step_count(end_time: float, dt: float) -> int:
+    """Number of steps so that the grid ``k dt`` reaches ``end_time``."""
+    return max(int(math.ceil(end_time / dt - 1e-9)), 0)
+
+
+def sample_inputs(
+    inputs: InputSeries,
+    dt: float,
+    n_steps: int,
+    *,
+    roll_moment_front: np.ndarray | float = 0.0,
+    roll_moment_rear: np.ndarray | float = 0.0,
+) -> np.ndarray:
+    """The input rows on the step grid, shape ``(n_steps + 1, N_INPUTS)``.
+
+    The active roll moments are constants or arrays on the input series' time axis.
+    """
+    grid = np.arange(n_steps + 1) * dt
+    rows = np.empty((n_steps + 1, N_INPUTS))
+    t = inputs.time
+
+    def interp(values: np.ndarray) -> np.ndarray:
+        return np.interp(grid, t, values)
+
+    rows[:, IN_STEERING_WHEEL_ANGLE] = interp(inputs.steering_wheel_angle)
+    rows[:, IN_ROAD_WHEEL_ANGLE_FL] = interp(inputs.road_wheel_angle_fl)
+    rows[:, IN_ROAD_WHEEL_ANGLE_FR] = interp(inputs.road_wheel_angle_fr)
+    rows[:, IN_TARGET_SPEED] = interp(inputs.target_speed)
+    rows[:, IN_DRIVE_TORQUE] = interp(inputs.drive_torque)
+    for i in range(4):
+        rows[:, IN_ROAD_HEIGHT + i] = interp(inputs.road_height[:, i])
+    for column, moment in ((IN_ROLL_MOMENT_FRONT, roll_moment_front),
+                           (IN_ROLL_MOMENT_REAR, roll_moment_rear)):
+        if np.ndim(moment) == 0:
+            rows[:, column] = float(moment)  # type: ignore[arg-type]
+        else:
+            rows[:, column] = interp(np.asarray(moment, dtype=np.float64))
+    return rows
+
+
+def _output_time(inputs: InputSeries, output_time: np.ndarray | Sequence[float] | None
+                 ) -> np.ndarray:
+    if output_time is None:
+        return np.ascontiguousarray(inputs.time, dtype=np.float64)
+    out = np.ascontiguousarray(output_time, dtype=np.float64)
+    if out.ndim != 1 or out.size == 0:
+        raise ScenarioError("output_time must be a non-empty 1-D sequence of times in s")
+    if not np.all(np.isfinite(out)) or out[0] < 0.0 or np.any(np.diff(out) < 0.0):
+        raise ScenarioError("output_time must be finite, >= 0 and non-decreasing")
+    return out
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Outputs of one run at the requested times (channel layout of :mod:`.model14`)."""
+
+    model: str
+    time: np.ndarray
+    channels: np.ndarray = field(repr=False)
+    steps: int
+    dt: float
+    wall_time_s: float
+
+    def channel(self, name: str) -> np.ndarray:
+        """A RollState field, a pose channel (x_position, y_position, heading)."""
+        if name in ROLL_STATE_CHANNELS:
+            return self.channels[:, ROLL_STATE_CHANNELS[name]]
+        if name in POSE_CHANNELS:
+            return self.channels[:, POSE_CHANNELS[name]]
+        raise KeyError(name)
+
+    def wheel(self, name: str) -> np.ndarray:
+        """A WheelStates field, shape (n, 4), FL FR RL RR."""
+        start = WHEEL_STATE_CHANNELS[name]
+        return self.channels[:, start:start + 4]
+
+    @property
+    def roll_angle(self) -> np.ndarray:
+        return self.channel("roll_angle")
+
+    @property
+    def roll_rate(self) -> np.ndarray:
+        return self.channel("roll_rate")
+
+    def roll_series(self) -> RollSeries:
+        return RollSeries(time=self.time.copy(),
+                          **{name: self.channel(name).copy() for name in ROLL_STATE_CHANNELS})
+
+
+def _diverged(model: str, code: int, step: int, dt: float, state: np.ndarray) -> SimulationDiverged:
+    shown = ", ".join(f"{name}={value:.6g}" for name, value in zip(STATE_NAMES, state))
+    return SimulationDiverged(
+        f"{model} run stopped at t = {step * dt:.4f} s (step {step}): "
+        f"{_STATUS_TEXT.get(code, f'status {code}')}; state: {shown}"
+    )
+
+
+def simulate(
+    params: VehicleParameters,
+    inputs: InputSeries,
+    *,
+    model: str = "14dof",
+    dt: float = DEFAULT_DT,
+    output_time: np.ndarray | Sequence[float] | None = None,
+    initial_speed: float | None = None,
+    roll_moment_front: np.ndarray | float = 0.0,
+    roll_moment_rear: np.ndarray | float = 0.0,
+) -> SimulationResult:
+    """Run ``model`` through ``inputs`` and return the outputs at ``output_time``.
+
+    The run starts from equilibrium at ``initial_speed`` (default: the first target speed)
+    and lasts until the last output time (default: the input time axis).
+    """
+    code = check_model(model)
+    dt = check_dt(dt)
+    out_time = _output_time(inputs, output_time)
+    speed = float(inputs.target_speed[0]) if initial_speed is None else float(initial_speed)
+    x = initial_state(params, model, speed)
+    n_steps = step_count(float(out_time[-1]), dt)
+    rows = sample_inputs(inputs, dt, n_steps, roll_moment_front=roll_moment_front,
+                         roll_moment_rear=roll_moment_rear)
+    out = np.empty((out_time.size, N_CHANNELS))
+    status = np.zeros(2, dtype=np.int64)
+    started = _time.perf_counter()
+    kernel.run(code, coefficients(params, model), x, rows, dt, out_time, out, status)
+    wall = _time.perf_counter() - started
+    if status[0] != kernel.OK:
+        raise _diverged(model, int(status[0]), int(status[1]), dt, x)
+    return SimulationResult(model=model, time=out_time, channels=out, steps=n_steps, dt=dt,
+                            wall_time_s=wall)
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """Outputs of a batch: ``channels[n]`` belongs to parameter set n."""
+
+    model: str
+    time: np.ndarray
+    channels: np.ndarray = field(repr=False)  # (n_sets, n_out, N_CHANNELS)
+    status: np.ndarray  # (n_sets,) kernel status codes, 0 = OK
+    failed_step: np.ndarray  # (n_sets,)
+    wall_time_s: float
+
+    @property
+    def ok(self) -> np.ndarray:
+        return self.status == kernel.OK
+
+    def roll_angle(self) -> np.ndarray:
+        return self.channels[:, :, ROLL_STATE_CHANNELS["roll_angle"]]
+
+    def roll_rate(self) -> np.ndarray:
+        return self.channels[:, :, ROLL_STATE_CHANNELS["roll_rate"]]
+
+
+def simulate_batch(
+    params: Sequence[VehicleParameters],
+    inputs: InputSeries,
+    *,
+    model: str = "14dof",
+    dt: float = DEFAULT_DT,
+    output_time: np.ndarray | Sequence[float] | None = None,
+    initial_speed: float | None = None,
+    workers: int | None = None,
+) -> BatchResult:
+    """Run one scenario for every parameter set, in parallel on ``workers`` cores.
+
+    A diverging set does not stop the others: its status is non-zero and its outputs from
+    the failure on are NaN.
+    """
+    code = check_model(model)
+    dt = check_dt(dt)
+    if not params:
+        raise ScenarioError("simulate_batch needs at least one parameter set")
+    out_time = _output_time(inputs, output_time)
+    speed = float(inputs.target_speed[0]) if initial_speed is None else float(initial_speed)
+    kcs = np.stack([coefficients(p, model) for p in params])
+    xs = np.stack([initial_state(p, model, speed) for p in params])
+    n_steps = step_count(float(out_time[-1]), dt)
+    rows = sample_inputs(inputs, dt, n_steps)
+    outs = np.full((len(params), out_time.size, N_CHANNELS), np.nan)
+    statuses = np.zeros((len(params), 2), dtype=np.int64)
+    previous = nb.get_num_threads()
+    if workers is not None:
+        nb.set_num_threads(max(1, min(int(workers), nb.config.NUMBA_NUM_THREADS)))
+    started = _time.perf_counter()
+    try:
+        kernel.run_batch(code, kcs, xs, rows, dt, out_time, outs, statuses)
+    finally:
+        nb.set_num_threads(previous)
+    wall = _time.perf_counter() - started
+    return BatchResult(model=model, time=out_time, channels=outs, status=statuses[:, 0].copy(),
+                       failed_step=statuses[:, 1].copy(), wall_time_s=wall)
+
+
+class Stepper:
+    """One run advanced piecewise, with the same arithmetic as :func:`simulate`.
+
+    ``advance_to(t, row)`` integrates up to time t, where ``row`` is the input row at t
+    (the inputs between the previous target and t are interpolated linearly, as
+    :func:`simulate` does between input samples) and returns the channels at t.
+    """
+
+    def __init__(self, params: VehicleParameters, *, model: str = "14dof",
+                 dt: float = DEFAULT_DT, initial_speed: float = 0.0) -> None:
+        self.model = model
+        self._code = check_model(model)
+        self.dt = check_dt(dt)
+        self.params = params
+        self._kc = coefficients(params, model)
+        self._x = initial_state(params, model, initial_speed)
+        self._prev_ch = np.zeros(N_CHANNELS)
+        self._k = 0  # step whose state self._x is
+        self._t_last = 0.0
+        self._row_last: np.ndarray | None = None
+        self._status = np.zeros(2, dtype=np.int64)
+
+    @property
+    def time(self) -> float:
+        return self._t_last
+
+    @property
+    def state(self) -> np.ndarray:
+        return self._x.copy()
+
+    def advance_to(self, t: float, row: np.ndarray) -> np.ndarray:
+        """Channels at time ``t`` (>= the previous target); raises SimulationDiverged."""
+        row = np.asarray(row, dtype=np.float64)
+        if self._row_last is None:
+            self._row_last = row.copy()
+            self._t_last = 0.0
+        if t < self._t_last:
+            raise ScenarioError(f"time {t} s is before the current time {self._t_last} s")
+        k_stop = step_count(t, self.dt)
+        # the step the last call stopped at is evaluated again, now with its input row
+        # interpolated towards the new sample, exactly as simulate() samples it
+        first_new = self._k
+        grid = np.arange(first_new, k_stop + 1) * self.dt
+        rows = np.empty((k_stop + 1, N_INPUTS))
+        if grid.size:
+            t0, t1 = self._t_last, t
+            if t1 > t0:
+                w = np.clip((grid - t0) / (t1 - t0), 0.0, 1.0)[:, None]
+                rows[first_new:] = self._row_last * (1.0 - w) + row * w
+            else:
+                rows[first_new:] = row
+        rows[:first_new] = self._row_last  # not read: the kernel starts at first_new
+        out = np.empty((1, N_CHANNELS))
+        out_time = np.array([t])
+        kernel.advance(self._code, self._kc, self._x, rows, self.dt, self._k, k_stop,
+                           out_time, out, 0, self._prev_ch, self._status)
+        if self._status[0] != kernel.OK:
+            raise _diverged(self.model, int(self._status[0]), int(self._status[1]), self.dt,
+                            self._x)
+        self._k = int(self._status[1])
+        self._t_last = t
+        self._row_last = row.copy()
+        return out[0]

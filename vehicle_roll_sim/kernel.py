@@ -1,0 +1,166 @@
+"""The compiled integrator shared by both models, and the parallel batch runner.
+
+Both models fill the same state, input and channel layouts (see :mod:`.model14`), so one
+fixed-step integrator drives either; ``model`` selects the force evaluation (14 or 4).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from vehicle_roll_sim import model4, model14
+from vehicle_roll_sim.model14 import (
+    AIRBORNE,
+    HEADING,
+    HEAVE,
+    HEAVE_RATE,
+    IN_TARGET_SPEED,
+    LATERAL_SPEED,
+    LONGITUDINAL_SPEED,
+    MAX_ROLL_ANGLE,
+    N_CHANNELS,
+    N_STATES,
+    NON_FINITE,
+    OK,
+    PITCH_ANGLE,
+    PITCH_RATE,
+    ROLL_ANGLE,
+    ROLL_LIMIT,
+    ROLL_RATE,
+    UNSPRUNG_POSITION,
+    UNSPRUNG_VELOCITY,
+    WHEEL_SPEED,
+    X_POSITION,
+    Y_POSITION,
+    YAW_RATE,
+)
+
+MODEL_14DOF = 14
+MODEL_4DOF = 4
+
+_K_WHEEL_RADIUS = model14.K_WHEEL_RADIUS
+_K_WHEEL_INERTIA = model14.K_WHEEL_INERTIA
+
+
+@nb.njit(cache=True)
+def advance(model: int, kc: np.ndarray, x: np.ndarray, inputs: np.ndarray, dt: float,
+            k_start: int, k_stop: int, out_time: np.ndarray, out: np.ndarray, j_start: int,
+            prev_ch: np.ndarray, status: np.ndarray) -> int:
+    """Integrate from step ``k_start`` (``x`` is the state at ``t = k_start dt``).
+
+    ``inputs[k]`` is the input row at ``t_k = k dt``. At each step k the channels at t_k
+    are computed; every requested output time in ``(t_{k-1}, t_k]`` (``<= t_0`` at step
+    0) is interpolated linearly between the channels of steps k-1 and k (``prev_ch`` holds
+    those of step k-1 across calls). Stops after computing the channels of step ``k_stop``
+    or once every output is written; ``x`` then holds the state of that last step, not yet
+    advanced, and ``prev_ch`` the channels of the step before it, so that a further call
+    from that step continues exactly. Returns the index of the next output to write.
+
+    ``status`` (int64[2]) receives (code, step): code OK, NON_FINITE, ROLL_LIMIT or
+    AIRBORNE; on failure ``x`` is the offending state at that step.
+    """
+    acc = np.zeros(N_STATES)
+    ch = np.zeros(N_CHANNELS)
+    wheel_torque = np.zeros(4)
+    wheel_fx = np.zeros(4)
+    wheel_slope = np.zeros(4)
+    n_out = out_time.shape[0]
+    j = j_start
+    status[0] = OK
+    status[1] = k_start
+    if model == MODEL_14DOF:
+        radius = kc[_K_WHEEL_RADIUS]
+        inertia = kc[_K_WHEEL_INERTIA]
+    else:
+        radius = 1.0
+        inertia = 1.0
+    for k in range(k_start, k_stop + 1):
+        t = k * dt
+        if model == MODEL_14DOF:
+            in_contact = model14.evaluate(kc, x, inputs[k], acc, wheel_torque, wheel_fx,
+                                          wheel_slope, ch)
+        else:
+            # V_x of the 4-DOF model is the target-speed input
+            x[LONGITUDINAL_SPEED] = inputs[k, IN_TARGET_SPEED]
+            in_contact = model4.evaluate(kc, x, inputs[k], acc, wheel_torque, wheel_fx,
+                                         wheel_slope, ch)
+        total = acc[ROLL_RATE]
+        for s in range(N_STATES):
+            total += x[s]
+        status[1] = k
+        if not math.isfinite(total):
+            status[0] = NON_FINITE
+            return j
+        if abs(x[ROLL_ANGLE]) > MAX_ROLL_ANGLE:
+            status[0] = ROLL_LIMIT
+            return j
+        if in_contact == 0:
+            status[0] = AIRBORNE
+            return j
+        while j < n_out and out_time[j] <= t + 1e-12:
+            if k == 0:
+                for c in range(N_CHANNELS):
+                    out[j, c] = ch[c]
+            else:
+                w = (out_time[j] - (t - dt)) / dt
+                if w < 0.0:
+                    w = 0.0
+                for c in range(N_CHANNELS):
+                    out[j, c] = prev_ch[c] + w * (ch[c] - prev_ch[c])
+            j += 1
+        if j >= n_out or k == k_stop:
+            return j  # x is the state of step k and prev_ch still holds step k-1
+        for c in range(N_CHANNELS):
+            prev_ch[c] = ch[c]
+        # semi-implicit Euler: velocities first, positions from the new velocities
+        x[LONGITUDINAL_SPEED] += dt * acc[LONGITUDINAL_SPEED]
+        x[LATERAL_SPEED] += dt * acc[LATERAL_SPEED]
+        x[YAW_RATE] += dt * acc[YAW_RATE]
+        x[HEAVE_RATE] += dt * acc[HEAVE_RATE]
+        x[ROLL_RATE] += dt * acc[ROLL_RATE]
+        x[PITCH_RATE] += dt * acc[PITCH_RATE]
+        for i in range(4):
+            x[UNSPRUNG_VELOCITY + i] += dt * acc[UNSPRUNG_VELOCITY + i]
+            x[UNSPRUNG_POSITION + i] += dt * x[UNSPRUNG_VELOCITY + i]
+            if model == MODEL_14DOF:
+                # linearly implicit wheel spin: stable whatever the slip stiffness
+                omega = x[WHEEL_SPEED + i]
+                new_omega = omega + dt * (wheel_torque[i] - radius * wheel_fx[i]) / (
+                    inertia + dt * radius * wheel_slope[i])
+                if wheel_torque[i] < 0.0 and omega >= 0.0 and new_omega < 0.0:
+                    new_omega = 0.0  # brakes stop a wheel; they do not spin it backwards
+                x[WHEEL_SPEED + i] = new_omega
+        u = x[LONGITUDINAL_SPEED]
+        v = x[LATERAL_SPEED]
+        psi = x[HEADING]
+        x[X_POSITION] += dt * (u * math.cos(psi) - v * math.sin(psi))
+        x[Y_POSITION] += dt * (u * math.sin(psi) + v * math.cos(psi))
+        x[HEADING] += dt * x[YAW_RATE]
+        x[HEAVE] += dt * x[HEAVE_RATE]
+        x[ROLL_ANGLE] += dt * x[ROLL_RATE]
+        x[PITCH_ANGLE] += dt * x[PITCH_RATE]
+    return j
+
+
+@nb.njit(cache=True)
+def run(model: int, kc: np.ndarray, x: np.ndarray, inputs: np.ndarray, dt: float,
+        out_time: np.ndarray, out: np.ndarray, status: np.ndarray) -> int:
+    """A whole run from step 0 to the last output time (``x`` is modified in place)."""
+    prev_ch = np.zeros(N_CHANNELS)
+    k_stop = inputs.shape[0] - 1
+    return advance(model, kc, x, inputs, dt, 0, k_stop, out_time, out, 0, prev_ch, status)
+
+
+@nb.njit(cache=True, parallel=True)
+def run_batch(model: int, kcs: np.ndarray, xs: np.ndarray, inputs: np.ndarray, dt: float,
+              out_time: np.ndarray, outs: np.ndarray, statuses: np.ndarray) -> None:
+    """One scenario for many parameter sets, in parallel over the sets."""
+    for n in nb.prange(kcs.shape[0]):
+        run(model, kcs[n], xs[n], inputs, dt, out_time, outs[n], statuses[n])
+
+
+__all__ = ["AIRBORNE", "MODEL_4DOF", "MODEL_14DOF", "NON_FINITE", "OK", "ROLL_LIMIT",
+           "advance", "run", "run_batch"]

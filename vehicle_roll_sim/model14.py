@@ -1,0 +1,430 @@
+"""The 14-DOF nonlinear vehicle model (paper Section 3), compiled with numba.
+
+Degrees of freedom: longitudinal, lateral and yaw motion of the vehicle; heave, roll and
+pitch of the sprung mass; the vertical motion of the four unsprung masses; the spin of the
+four wheels. Planar position and heading are integrated too (for path checks), which gives
+the 24 states named below.
+
+Model (body frame, REP 103 axes, small roll and pitch angles):
+
+* Planar: ``m (du/dt - v r) = sum Fx``, ``m (dv/dt + u r) = sum Fy`` with the tyre forces
+  rotated by the road-wheel angles, and ``I_zz dr/dt = sum (x_i Fy_i - y_i Fx_i)``, where m
+  is the total mass and I_zz the sprung yaw inertia plus the unsprung masses at their
+  corners. Aerodynamic drag ``0.5 rho CdA u |u|``.
+* Corner i of the body (at x_i, y_i) moves by ``z + y_i phi - x_i theta``. The suspension
+  deflection (> 0 compression) is ``z_u,i - z_corner,i``; the suspension force on the body is
+  ``k_i delta_i + c_i d(delta_i)/dt``. The static preloads balance gravity exactly, so the
+  zero state is the equilibrium and neither appears in the equations.
+* Roll about the roll axis: ``I_xx phi'' = sum y_i F_s,i + m_s h a_y + m_s g h sin(phi)
+  + M_aux + M_active`` with h the CG height above the roll axis. Lateral forces reach the
+  body at the roll centres; the geometric load transfer ``Fy_axle h_rc / track`` goes to
+  the tyres through the links without deflecting the springs.
+* Anti-roll bar per axle: ``M_aux = -K (phi - phi_axle) - C (phi' - phi_axle')`` with the axle
+  roll angle ``(z_uL - z_uR) / track``; it, and the active roll moment of the same axle, react
+  on the unsprung masses as a vertical force pair ``-+M / track``.
+* Pitch about the ground: ``I_yy theta'' = -sum x_i F_s,i - m_s h_cg a_x + m_s g h_cg
+  sin(theta)`` (no anti-dive or anti-squat geometry).
+* Tyre vertical: ``Fz = max(0, Fz_static + k_t (z_road - z_u))`` (lift-off allowed).
+* Wheel spin: ``J dw/dt = T_drive/brake - R Fx - rolling resistance``. Slips:
+  ``kappa = (w R - v_long) / max(|v_long|, V_LOW)``, ``alpha = -atan(v_lat / max(|v_long|,
+  V_LOW))`` (the floor keeps both finite through standstill).
+* Speed controller (when the drive torque input is NaN): total wheel torque
+  ``R (m k_v (v_target - u) + drag + f_rr m g)``, limited to the drive/brake maxima and split
+  by ``drive_front_share`` / ``brake_front_share``.
+
+Integration: semi-implicit (symplectic) Euler at a fixed step: velocities are updated from
+the accelerations at the start of the step and positions from the new velocities. The wheel
+spin uses a linearly implicit update with the tyre's secant slip stiffness, which removes
+the slip-ratio stiffness (time constants of 0.1 ms at low speed) from the step-size limit.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from vehicle_roll_sim.params import AIR_DENSITY, GRAVITY, VehicleParameters
+from vehicle_roll_sim.tyre import N_TYRE_COEFFICIENTS, tyre_coefficients, tyre_forces
+
+# --- state layout --------------------------------------------------------------------------
+X_POSITION = 0  # m, global
+Y_POSITION = 1  # m, global
+HEADING = 2  # rad, yaw angle
+LONGITUDINAL_SPEED = 3  # m/s, u (body frame)
+LATERAL_SPEED = 4  # m/s, v
+YAW_RATE = 5  # rad/s, r
+HEAVE = 6  # m, sprung-mass CG from equilibrium
+HEAVE_RATE = 7
+ROLL_ANGLE = 8  # rad, > 0 left side up
+ROLL_RATE = 9
+PITCH_ANGLE = 10  # rad, > 0 nose down
+PITCH_RATE = 11
+UNSPRUNG_POSITION = 12  # 12..15 m, FL FR RL RR, from equilibrium
+UNSPRUNG_VELOCITY = 16  # 16..19 m/s
+WHEEL_SPEED = 20  # 20..23 rad/s
+N_STATES = 24
+
+STATE_NAMES: tuple[str, ...] = (
+    "x_position", "y_position", "heading", "longitudinal_speed", "lateral_speed", "yaw_rate",
+    "heave", "heave_rate", "roll_angle", "roll_rate", "pitch_angle", "pitch_rate",
+    "unsprung_position_fl", "unsprung_position_fr", "unsprung_position_rl",
+    "unsprung_position_rr", "unsprung_velocity_fl", "unsprung_velocity_fr",
+    "unsprung_velocity_rl", "unsprung_velocity_rr", "wheel_speed_fl", "wheel_speed_fr",
+    "wheel_speed_rl", "wheel_speed_rr",
+)
+
+# --- input row layout (one row per integration step) ---------------------------------------
+IN_STEERING_WHEEL_ANGLE = 0  # rad
+IN_ROAD_WHEEL_ANGLE_FL = 1  # rad, NaN = steering wheel / ratio
+IN_ROAD_WHEEL_ANGLE_FR = 2
+IN_TARGET_SPEED = 3  # m/s
+IN_DRIVE_TORQUE = 4  # N m, NaN = speed controller
+IN_ROAD_HEIGHT = 5  # 5..8 m, FL FR RL RR
+IN_ROLL_MOMENT_FRONT = 9  # N m, active anti-roll bar
+IN_ROLL_MOMENT_REAR = 10
+N_INPUTS = 11
+
+# --- output channel layout (shared with the 4-DOF model) -----------------------------------
+CH_ROLL_ANGLE = 0
+CH_ROLL_RATE = 1
+CH_ROLL_ACCELERATION = 2
+CH_LATERAL_ACCELERATION = 3
+CH_YAW_RATE = 4
+CH_SIDESLIP_ANGLE = 5
+CH_LONGITUDINAL_SPEED = 6
+CH_LATERAL_SPEED = 7
+CH_HEAVE = 8
+CH_PITCH_ANGLE = 9
+CH_X_POSITION = 10
+CH_Y_POSITION = 11
+CH_HEADING = 12
+CH_UNSPRUNG_POSITION = 13  # 4 each, FL FR RL RR
+CH_UNSPRUNG_VELOCITY = 17
+CH_SUSPENSION_DEFLECTION = 21
+CH_NORMAL_FORCE = 25
+CH_LONGITUDINAL_FORCE = 29
+CH_LATERAL_FORCE = 33
+CH_SLIP_ANGLE = 37
+CH_SLIP_RATIO = 41
+CH_WHEEL_SPEED = 45
+N_CHANNELS = 49
+
+ROLL_STATE_CHANNELS: dict[str, int] = {
+    "roll_angle": CH_ROLL_ANGLE,
+    "roll_rate": CH_ROLL_RATE,
+    "roll_acceleration": CH_ROLL_ACCELERATION,
+    "lateral_acceleration": CH_LATERAL_ACCELERATION,
+    "yaw_rate": CH_YAW_RATE,
+    "sideslip_angle": CH_SIDESLIP_ANGLE,
+    "longitudinal_speed": CH_LONGITUDINAL_SPEED,
+    "lateral_speed": CH_LATERAL_SPEED,
+    "heave": CH_HEAVE,
+    "pitch_angle": CH_PITCH_ANGLE,
+}
+WHEEL_STATE_CHANNELS: dict[str, int] = {
+    "unsprung_position": CH_UNSPRUNG_POSITION,
+    "unsprung_velocity": CH_UNSPRUNG_VELOCITY,
+    "suspension_deflection": CH_SUSPENSION_DEFLECTION,
+    "normal_force": CH_NORMAL_FORCE,
+    "longitudinal_force": CH_LONGITUDINAL_FORCE,
+    "lateral_force": CH_LATERAL_FORCE,
+    "slip_angle": CH_SLIP_ANGLE,
+    "slip_ratio": CH_SLIP_RATIO,
+    "wheel_speed": CH_WHEEL_SPEED,
+}
+POSE_CHANNELS: dict[str, int] = {
+    "x_position": CH_X_POSITION, "y_position": CH_Y_POSITION, "heading": CH_HEADING,
+}
+
+# --- status codes of a run -----------------------------------------------------------------
+OK = 0
+NON_FINITE = 1
+ROLL_LIMIT = 2
+AIRBORNE = 3
+MAX_ROLL_ANGLE = math.radians(45.0)
+
+V_LOW = 1.0  # m/s, slip denominator floor
+
+# --- compiled coefficient block ------------------------------------------------------------
+K_SPRUNG_MASS = 0
+K_TOTAL_MASS = 1
+K_ROLL_INERTIA = 2
+K_PITCH_INERTIA = 3
+K_YAW_INERTIA = 4  # total, with the unsprung masses
+K_ROLL_ARM = 5
+K_CG_HEIGHT = 6
+K_CORNER_X = 7  # 4
+K_CORNER_Y = 11  # 4
+K_SPRING = 15  # 4
+K_DAMPER = 19  # 4
+K_UNSPRUNG_MASS = 23  # 4
+K_STATIC_LOAD = 27  # 4, N per tyre
+K_BAR_STIFFNESS_FRONT = 31
+K_BAR_STIFFNESS_REAR = 32
+K_BAR_DAMPING_FRONT = 33
+K_BAR_DAMPING_REAR = 34
+K_TRACK_FRONT = 35
+K_TRACK_REAR = 36
+K_ROLL_CENTRE_FRONT = 37
+K_ROLL_CENTRE_REAR = 38
+K_TYRE_STIFFNESS = 39
+K_WHEEL_RADIUS = 40
+K_WHEEL_INERTIA = 41
+K_ROLLING_RESISTANCE = 42
+K_STEERING_RATIO = 43
+K_DRAG = 44  # 0.5 rho CdA
+K_DRIVE_FRONT = 45
+K_BRAKE_FRONT = 46
+K_SPEED_GAIN = 47
+K_MAX_DRIVE = 48
+K_MAX_BRAKE = 49
+K_TYRE = 50  # tyre block
+N_COEFFICIENTS = K_TYRE + N_TYRE_COEFFICIENTS
+
+
+def static_tyre_loads(params: VehicleParameters) -> np.ndarray:
+    """Static normal force of each tyre (FL, FR, RL, RR), N."""
+    a, b, wb = params.cg_to_front_axle, params.cg_to_rear_axle, params.wheelbase
+    sprung_front = params.sprung_mass * GRAVITY * b / wb / 2.0
+    sprung_rear = params.sprung_mass * GRAVITY * a / wb / 2.0
+    front = sprung_front + params.unsprung_mass_front * GRAVITY
+    rear = sprung_rear + params.unsprung_mass_rear * GRAVITY
+    return np.array([front, front, rear, rear])
+
+
+def coefficients(params: VehicleParameters) -> np.ndarray:
+    """The compiled model's coefficient block for one parameter set."""
+    p = params
+    kc = np.zeros(N_COEFFICIENTS)
+    a, b = p.cg_to_front_axle, p.cg_to_rear_axle
+    corner_x = np.array([a, a, -b, -b])
+    corner_y = np.array([p.track_front / 2, -p.track_front / 2,
+                         p.track_rear / 2, -p.track_rear / 2])
+    unsprung = np.array([p.unsprung_mass_front, p.unsprung_mass_front,
+                         p.unsprung_mass_rear, p.unsprung_mass_rear])
+    kc[K_SPRUNG_MASS] = p.sprung_mass
+    kc[K_TOTAL_MASS] = p.total_mass
+    kc[K_ROLL_INERTIA] = p.roll_inertia
+    kc[K_PITCH_INERTIA] = p.pitch_inertia
+    kc[K_YAW_INERTIA] = p.yaw_inertia + float(np.sum(unsprung * (corner_x**2 + corner_y**2)))
+    kc[K_ROLL_ARM] = p.roll_arm
+    kc[K_CG_HEIGHT] = p.cg_height
+    kc[K_CORNER_X:K_CORNER_X + 4] = corner_x
+    kc[K_CORNER_Y:K_CORNER_Y + 4] = corner_y
+    kc[K_SPRING:K_SPRING + 4] = [p.spring_stiffness_fl, p.spring_stiffness_fr,
+                                 p.spring_stiffness_rl, p.spring_stiffness_rr]
+    kc[K_DAMPER:K_DAMPER + 4] = [p.damping_fl, p.damping_fr, p.damping_rl, p.damping_rr]
+    kc[K_UNSPRUNG_MASS:K_UNSPRUNG_MASS + 4] = unsprung
+    kc[K_STATIC_LOAD:K_STATIC_LOAD + 4] = static_tyre_loads(p)
+    share = p.roll_stiffness_front_share
+    kc[K_BAR_STIFFNESS_FRONT] = p.roll_stiffness * share
+    kc[K_BAR_STIFFNESS_REAR] = p.roll_stiffness * (1.0 - share)
+    kc[K_BAR_DAMPING_FRONT] = p.roll_damping * share
+    kc[K_BAR_DAMPING_REAR] = p.roll_damping * (1.0 - share)
+    kc[K_TRACK_FRONT] = p.track_front
+    kc[K_TRACK_REAR] = p.track_rear
+    kc[K_ROLL_CENTRE_FRONT] = p.roll_centre_height_front
+    kc[K_ROLL_CENTRE_REAR] = p.roll_centre_height_rear
+    kc[K_TYRE_STIFFNESS] = p.tyre_vertical_stiffness
+    kc[K_WHEEL_RADIUS] = p.wheel_radius
+    kc[K_WHEEL_INERTIA] = p.wheel_spin_inertia
+    kc[K_ROLLING_RESISTANCE] = p.rolling_resistance
+    kc[K_STEERING_RATIO] = p.steering_ratio
+    kc[K_DRAG] = 0.5 * AIR_DENSITY * p.drag_area
+    kc[K_DRIVE_FRONT] = p.drive_front_share
+    kc[K_BRAKE_FRONT] = p.brake_front_share
+    kc[K_SPEED_GAIN] = p.speed_controller_gain
+    kc[K_MAX_DRIVE] = p.max_drive_torque
+    kc[K_MAX_BRAKE] = p.max_brake_torque
+    kc[K_TYRE:K_TYRE + N_TYRE_COEFFICIENTS] = tyre_coefficients(p)
+    return kc
+
+
+def initial_state(params: VehicleParameters, initial_speed: float) -> np.ndarray:
+    """Equilibrium on a flat road, driving straight at ``initial_speed`` (m/s)."""
+    x = np.zeros(N_STATES)
+    x[LONGITUDINAL_SPEED] = initial_speed
+    x[WHEEL_SPEED:WHEEL_SPEED + 4] = initial_speed / params.wheel_radius
+    return x
+
+
+@nb.njit(cache=True)
+def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
+             wheel_torque: np.ndarray, wheel_fx: np.ndarray, wheel_slope: np.ndarray,
+             ch: np.ndarray) -> int:
+    """Accelerations at state ``x`` with inputs ``u_in``; fills ``acc`` (d/dt of the
+    velocity-level states, indexed like the state), the wheel-spin terms and the output
+    channels ``ch``. Returns the number of tyres in contact."""
+    m_s = kc[K_SPRUNG_MASS]
+    m = kc[K_TOTAL_MASS]
+    radius = kc[K_WHEEL_RADIUS]
+    u = x[LONGITUDINAL_SPEED]
+    v = x[LATERAL_SPEED]
+    r = x[YAW_RATE]
+    phi = x[ROLL_ANGLE]
+    phid = x[ROLL_RATE]
+    theta = x[PITCH_ANGLE]
+    thetad = x[PITCH_RATE]
+    z = x[HEAVE]
+    zd = x[HEAVE_RATE]
+
+    # steering: given road-wheel angles, else steering wheel over the ratio
+    swa = u_in[IN_STEERING_WHEEL_ANGLE]
+    delta_fl = u_in[IN_ROAD_WHEEL_ANGLE_FL]
+    delta_fr = u_in[IN_ROAD_WHEEL_ANGLE_FR]
+    if delta_fl != delta_fl:
+        delta_fl = swa / kc[K_STEERING_RATIO]
+    if delta_fr != delta_fr:
+        delta_fr = swa / kc[K_STEERING_RATIO]
+
+    # total wheel torque: given, or from the speed controller
+    torque = u_in[IN_DRIVE_TORQUE]
+    drag = kc[K_DRAG] * u * abs(u)
+    if torque != torque:
+        force = (m * kc[K_SPEED_GAIN] * (u_in[IN_TARGET_SPEED] - u) + drag
+                 + kc[K_ROLLING_RESISTANCE] * m * 9.81)
+        torque = force * radius
+        if torque > kc[K_MAX_DRIVE]:
+            torque = kc[K_MAX_DRIVE]
+        elif torque < -kc[K_MAX_BRAKE]:
+            torque = -kc[K_MAX_BRAKE]
+    if torque >= 0.0:
+        front_share = kc[K_DRIVE_FRONT]
+    else:
+        front_share = kc[K_BRAKE_FRONT]
+
+    sum_fx = 0.0
+    sum_fy = 0.0
+    yaw_moment = 0.0
+    fy_front = 0.0
+    fy_rear = 0.0
+    in_contact = 0
+    for i in range(4):
+        xi = kc[K_CORNER_X + i]
+        yi = kc[K_CORNER_Y + i]
+        zu = x[UNSPRUNG_POSITION + i]
+        zud = x[UNSPRUNG_VELOCITY + i]
+        # tyre normal force with lift-off
+        fz = kc[K_STATIC_LOAD + i] + kc[K_TYRE_STIFFNESS] * (u_in[IN_ROAD_HEIGHT + i] - zu)
+        if fz < 0.0:
+            fz = 0.0
+        else:
+            in_contact += 1
+        # wheel-plane velocities
+        if i == 0:
+            delta = delta_fl
+        elif i == 1:
+            delta = delta_fr
+        else:
+            delta = 0.0
+        cd = math.cos(delta)
+        sd = math.sin(delta)
+        vx_c = u - yi * r
+        vy_c = v + xi * r
+        v_long = vx_c * cd + vy_c * sd
+        v_lat = -vx_c * sd + vy_c * cd
+        v_den = abs(v_long)
+        if v_den < V_LOW:
+            v_den = V_LOW
+        omega = x[WHEEL_SPEED + i]
+        kappa = (omega * radius - v_long) / v_den
+        alpha = -math.atan(v_lat / v_den)
+        fx, fy, slope = tyre_forces(kc, K_TYRE, fz, kappa, alpha)
+        fx_b = fx * cd - fy * sd
+        fy_b = fx * sd + fy * cd
+        sum_fx += fx_b
+        sum_fy += fy_b
+        yaw_moment += xi * fy_b - yi * fx_b
+        if i < 2:
+            fy_front += fy_b
+            share = front_share * 0.5
+        else:
+            fy_rear += fy_b
+            share = (1.0 - front_share) * 0.5
+        wheel_torque[i] = torque * share - kc[K_ROLLING_RESISTANCE] * fz * radius * (
+            1.0 if omega > 0.0 else (-1.0 if omega < 0.0 else 0.0))
+        wheel_fx[i] = fx
+        # d(Fx)/d(omega) = d(Fx)/d(kappa) * R / v_den
+        wheel_slope[i] = slope * radius / v_den
+        ch[CH_NORMAL_FORCE + i] = fz
+        ch[CH_LONGITUDINAL_FORCE + i] = fx
+        ch[CH_LATERAL_FORCE + i] = fy
+        ch[CH_SLIP_ANGLE + i] = alpha
+        ch[CH_SLIP_RATIO + i] = kappa
+        ch[CH_WHEEL_SPEED + i] = omega
+
+    a_x = (sum_fx - drag) / m
+    a_y = sum_fy / m
+    acc[LONGITUDINAL_SPEED] = a_x + v * r
+    acc[LATERAL_SPEED] = a_y - u * r
+    acc[YAW_RATE] = yaw_moment / kc[K_YAW_INERTIA]
+
+    # suspension, bars and the unsprung masses
+    heave_force = 0.0
+    roll_moment = 0.0
+    pitch_moment = 0.0
+    m_front = u_in[IN_ROLL_MOMENT_FRONT]
+    m_rear = u_in[IN_ROLL_MOMENT_REAR]
+    # axle roll of the unsprung masses (for the bars)
+    t_f = kc[K_TRACK_FRONT]
+    t_r = kc[K_TRACK_REAR]
+    phi_axle_f = (x[UNSPRUNG_POSITION] - x[UNSPRUNG_POSITION + 1]) / t_f
+    phi_axle_r = (x[UNSPRUNG_POSITION + 2] - x[UNSPRUNG_POSITION + 3]) / t_r
+    phid_axle_f = (x[UNSPRUNG_VELOCITY] - x[UNSPRUNG_VELOCITY + 1]) / t_f
+    phid_axle_r = (x[UNSPRUNG_VELOCITY + 2] - x[UNSPRUNG_VELOCITY + 3]) / t_r
+    bar_f = (-kc[K_BAR_STIFFNESS_FRONT] * (phi - phi_axle_f)
+             - kc[K_BAR_DAMPING_FRONT] * (phid - phid_axle_f) + m_front)
+    bar_r = (-kc[K_BAR_STIFFNESS_REAR] * (phi - phi_axle_r)
+             - kc[K_BAR_DAMPING_REAR] * (phid - phid_axle_r) + m_rear)
+    link_f = fy_front * kc[K_ROLL_CENTRE_FRONT] / t_f
+    link_r = fy_rear * kc[K_ROLL_CENTRE_REAR] / t_r
+    for i in range(4):
+        xi = kc[K_CORNER_X + i]
+        yi = kc[K_CORNER_Y + i]
+        zu = x[UNSPRUNG_POSITION + i]
+        zud = x[UNSPRUNG_VELOCITY + i]
+        deflection = zu - (z + yi * phi - xi * theta)
+        deflection_rate = zud - (zd + yi * phid - xi * thetad)
+        f_s = kc[K_SPRING + i] * deflection + kc[K_DAMPER + i] * deflection_rate
+        heave_force += f_s
+        roll_moment += yi * f_s
+        pitch_moment -= xi * f_s
+        left = i == 0 or i == 2
+        if i < 2:
+            bar_force = -bar_f / t_f if left else bar_f / t_f
+            link_force = link_f if left else -link_f
+        else:
+            bar_force = -bar_r / t_r if left else bar_r / t_r
+            link_force = link_r if left else -link_r
+        tyre_force = ch[CH_NORMAL_FORCE + i] - kc[K_STATIC_LOAD + i]
+        acc[UNSPRUNG_VELOCITY + i] = ((tyre_force - f_s + bar_force + link_force)
+                                      / kc[K_UNSPRUNG_MASS + i])
+        ch[CH_UNSPRUNG_POSITION + i] = zu
+        ch[CH_UNSPRUNG_VELOCITY + i] = zud
+        ch[CH_SUSPENSION_DEFLECTION + i] = deflection
+
+    h = kc[K_ROLL_ARM]
+    h_cg = kc[K_CG_HEIGHT]
+    acc[HEAVE_RATE] = heave_force / m_s
+    roll_acc = (roll_moment + m_s * h * a_y + m_s * 9.81 * h * math.sin(phi)
+                + bar_f + bar_r) / kc[K_ROLL_INERTIA]
+    acc[ROLL_RATE] = roll_acc
+    acc[PITCH_RATE] = (pitch_moment - m_s * h_cg * a_x
+                       + m_s * 9.81 * h_cg * math.sin(theta)) / kc[K_PITCH_INERTIA]
+
+    ch[CH_ROLL_ANGLE] = phi
+    ch[CH_ROLL_RATE] = phid
+    ch[CH_ROLL_ACCELERATION] = roll_acc
+    ch[CH_LATERAL_ACCELERATION] = a_y
+    ch[CH_YAW_RATE] = r
+    ch[CH_SIDESLIP_ANGLE] = math.atan2(v, max(abs(u), V_LOW))
+    ch[CH_LONGITUDINAL_SPEED] = u
+    ch[CH_LATERAL_SPEED] = v
+    ch[CH_HEAVE] = z
+    ch[CH_PITCH_ANGLE] = theta
+    ch[CH_X_POSITION] = x[X_POSITION]
+    ch[CH_Y_POSITION] = x[Y_POSITION]
+    ch[CH_HEADING] = x[HEADING]
+    return in_contact

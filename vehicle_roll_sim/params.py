@@ -1,0 +1,398 @@
+"""Vehicle parameters shared by the 4-DOF and the 14-DOF models.
+
+One immutable :class:`VehicleParameters` holds every parameter of both models; the 4-DOF
+model uses a subset (listed in :data:`FOUR_DOF_PARAMETERS`). Every field is documented in
+:data:`PARAMETER_SPECS` with its unit, meaning, allowed range and, where one exists, the
+CarSim keyword it corresponds to. Values are validated on construction: a non-finite or
+out-of-range value raises :class:`~vehicle_roll_sim.errors.ParameterError` naming the
+parameter and its range.
+
+The names are the package-wide contract (config files, ROS parameters, ``--set``,
+``ResetSimulation``, tuning configs, result files). Per-corner parameters end in
+``_fl``, ``_fr``, ``_rl``, ``_rr``; per-axle ones in ``_front``, ``_rear``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from vehicle_roll_sim.errors import ParameterError
+
+GRAVITY = 9.81  # m/s^2
+AIR_DENSITY = 1.206  # kg/m^3, ISO standard atmosphere at 20 degC
+
+
+@dataclass(frozen=True)
+class ParameterSpec:
+    """Documentation and allowed range of one vehicle parameter."""
+
+    name: str
+    unit: str
+    description: str
+    minimum: float
+    maximum: float
+    carsim: str = ""
+    source: str = ""
+
+
+def _p(
+    default: float,
+    unit: str,
+    description: str,
+    minimum: float,
+    maximum: float,
+    *,
+    carsim: str = "",
+    source: str = "",
+) -> Any:
+    return field(
+        default=default,
+        metadata={
+            "unit": unit,
+            "description": description,
+            "minimum": minimum,
+            "maximum": maximum,
+            "carsim": carsim,
+            "source": source,
+        },
+    )
+
+
+_T1 = "paper Table 1 initial design (PAPER-NOTES reading)"
+_ASSUMED = "assumed: typical compact sedan (the paper's vehicle data are not printed)"
+
+
+@dataclass(frozen=True)
+class VehicleParameters:
+    """Parameters of the vehicle; defaults are the paper's vehicle (Table 1 initial design).
+
+    The paper prints only the eleven tuned parameters. Everything else is a documented
+    assumption for a compact sedan of the kind used by Hudha et al. (the paper's ref. [23]),
+    named with its source in :data:`PARAMETER_SPECS`.
+    """
+
+    # --- masses and inertias -------------------------------------------------------------
+    sprung_mass: float = _p(1100.0, "kg", "sprung (body) mass", 50.0, 20000.0,
+                            carsim="M_SU", source=_ASSUMED)
+    unsprung_mass_front: float = _p(40.0, "kg", "unsprung mass of one front corner",
+                                    1.0, 500.0, carsim="M_US_IND(1,*) + M_US_STR(1,*)",
+                                    source=_ASSUMED)
+    unsprung_mass_rear: float = _p(35.0, "kg", "unsprung mass of one rear corner",
+                                   1.0, 500.0, carsim="M_US_IND(2,*) + M_US_STR(2,*)",
+                                   source=_ASSUMED)
+    roll_inertia: float = _p(700.0, "kg m^2", "roll moment of inertia of the sprung mass "
+                             "about its roll axis (paper I_r)", 10.0, 100000.0,
+                             carsim="IXX_SU", source=_T1)
+    pitch_inertia: float = _p(1800.0, "kg m^2", "pitch moment of inertia of the sprung mass",
+                              10.0, 200000.0, carsim="IYY_SU", source=_ASSUMED)
+    yaw_inertia: float = _p(2000.0, "kg m^2", "yaw moment of inertia of the sprung mass "
+                            "(the unsprung masses are added at their corners)", 10.0,
+                            200000.0, carsim="IZZ_SU", source=_ASSUMED)
+    # --- geometry ------------------------------------------------------------------------
+    cg_height: float = _p(0.50, "m", "height of the sprung-mass centre of gravity above "
+                          "the ground", 0.05, 5.0, carsim="H_CG_SU", source=_ASSUMED)
+    cg_to_front_axle: float = _p(1.10, "m", "longitudinal distance from the front axle back "
+                                 "to the sprung-mass CG (a)", 0.05, 10.0,
+                                 carsim="LX_CG_SU - LX_AXLE(1)", source=_ASSUMED)
+    wheelbase: float = _p(2.60, "m", "wheelbase (a + b)", 0.5, 20.0,
+                          carsim="LX_AXLE(2) - LX_AXLE(1)", source=_ASSUMED)
+    track_front: float = _p(1.45, "m", "front track, wheel centre to wheel centre", 0.3, 5.0,
+                            carsim="L_TRACK(1)", source=_ASSUMED)
+    track_rear: float = _p(1.45, "m", "rear track", 0.3, 5.0, carsim="L_TRACK(2)",
+                           source=_ASSUMED)
+    roll_centre_height_front: float = _p(0.05, "m", "front roll centre height above ground",
+                                         -1.0, 3.0, source=_ASSUMED)
+    roll_centre_height_rear: float = _p(0.10, "m", "rear roll centre height above ground",
+                                        -1.0, 3.0, source=_ASSUMED)
+    # --- suspension (the paper's design variables) ---------------------------------------
+    spring_stiffness_fl: float = _p(30000.0, "N/m", "suspension spring rate at the wheel, "
+                                    "front left (paper K_sfl)", 1000.0, 1.0e6,
+                                    carsim="FS_COMP_COEFFICIENT(1,1) x motion ratio^2",
+                                    source=_T1)
+    spring_stiffness_fr: float = _p(30000.0, "N/m", "spring rate at the wheel, front right",
+                                    1000.0, 1.0e6,
+                                    carsim="FS_COMP_COEFFICIENT(1,2) x motion ratio^2",
+                                    source=_T1)
+    spring_stiffness_rl: float = _p(30000.0, "N/m", "spring rate at the wheel, rear left",
+                                    1000.0, 1.0e6,
+                                    carsim="FS_COMP_COEFFICIENT(2,1) x motion ratio^2",
+                                    source=_T1)
+    spring_stiffness_rr: float = _p(30000.0, "N/m", "spring rate at the wheel, rear right",
+                                    1000.0, 1.0e6,
+                                    carsim="FS_COMP_COEFFICIENT(2,2) x motion ratio^2",
+                                    source=_T1)
+    damping_fl: float = _p(750.0, "N s/m", "suspension damping at the wheel, front left "
+                           "(paper C_sfl)", 10.0, 1.0e5, carsim="FD_TABLE(1,1) linearised",
+                           source=_T1)
+    damping_fr: float = _p(750.0, "N s/m", "damping at the wheel, front right", 10.0, 1.0e5,
+                           carsim="FD_TABLE(1,2) linearised", source=_T1)
+    damping_rl: float = _p(750.0, "N s/m", "damping at the wheel, rear left", 10.0, 1.0e5,
+                           carsim="FD_TABLE(2,1) linearised", source=_T1)
+    damping_rr: float = _p(750.0, "N s/m", "damping at the wheel, rear right", 10.0, 1.0e5,
+                           carsim="FD_TABLE(2,2) linearised", source=_T1)
+    roll_stiffness: float = _p(56957.0, "N m/rad", "auxiliary roll stiffness of the "
+                               "anti-roll bars, both axles (paper K_phi)", 0.0, 1.0e7,
+                               carsim="MX_AUX_COEFFICIENT(1)+(2)", source=_T1)
+    roll_damping: float = _p(3495.7, "N m s/rad", "auxiliary roll damping, both axles "
+                             "(paper C_phi)", 0.0, 1.0e6, source=_T1)
+    roll_stiffness_front_share: float = _p(0.55, "1", "front axle's share of roll_stiffness "
+                                           "and roll_damping", 0.0, 1.0, source=_ASSUMED)
+    # --- tyres and wheels ----------------------------------------------------------------
+    tyre_vertical_stiffness: float = _p(200000.0, "N/m", "tyre radial stiffness",
+                                        10000.0, 1.0e7, carsim="FZ_TIRE_COEFFICIENT",
+                                        source=_ASSUMED)
+    wheel_radius: float = _p(0.30, "m", "effective rolling radius", 0.1, 2.0, carsim="RRE",
+                             source=_ASSUMED)
+    wheel_spin_inertia: float = _p(0.9, "kg m^2", "spin inertia of one wheel with its "
+                                   "share of the driveline", 0.01, 100.0, source=_ASSUMED)
+    tyre_friction: float = _p(1.0, "1", "peak friction coefficient at nominal load "
+                              "(Magic Formula D / Fz)", 0.05, 3.0, source=_ASSUMED)
+    tyre_friction_load_sensitivity: float = _p(-0.10, "1", "change of friction per unit "
+                                               "relative load change (Fz-Fz0)/Fz0", -0.9,
+                                               0.5, source=_ASSUMED)
+    tyre_nominal_load: float = _p(4000.0, "N", "nominal tyre load Fz0", 100.0, 1.0e5,
+                                  source=_ASSUMED)
+    tyre_cornering_stiffness: float = _p(60000.0, "N/rad", "cornering stiffness at the "
+                                         "nominal load (Magic Formula B*C*D, lateral)",
+                                         1000.0, 1.0e6, source=_ASSUMED)
+    tyre_cornering_stiffness_peak_load: float = _p(2.5, "1", "load, in units of Fz0, at "
+                                                   "which cornering stiffness peaks", 0.5,
+                                                   10.0, source=_ASSUMED)
+    tyre_lateral_shape: float = _p(1.3, "1", "Magic Formula shape factor C, lateral",
+                                   1.0, 1.9, source="Pacejka, typical passenger-car value")
+    tyre_lateral_curvature: float = _p(-0.5, "1", "Magic Formula curvature factor E, "
+                                       "lateral", -5.0, 0.99, source=_ASSUMED)
+    tyre_slip_stiffness: float = _p(18.0, "1", "longitudinal slip stiffness per unit load "
+                                    "(B*C*D / Fz, longitudinal)", 1.0, 100.0,
+                                    source=_ASSUMED)
+    tyre_longitudinal_shape: float = _p(1.65, "1", "Magic Formula shape factor C, "
+                                        "longitudinal", 1.0, 1.9,
+                                        source="Pacejka, typical passenger-car value")
+    tyre_longitudinal_curvature: float = _p(0.0, "1", "Magic Formula curvature factor E, "
+                                            "longitudinal", -5.0, 0.99, source=_ASSUMED)
+    rolling_resistance: float = _p(0.012, "1", "rolling resistance coefficient", 0.0, 0.2,
+                                   source=_ASSUMED)
+    # --- steering, driveline, body --------------------------------------------------------
+    steering_ratio: float = _p(16.0, "1", "steering-wheel angle per road-wheel angle",
+                               1.0, 50.0, source=_ASSUMED)
+    drag_area: float = _p(0.65, "m^2", "aerodynamic drag coefficient times frontal area "
+                          "(Cd A)", 0.0, 20.0, source=_ASSUMED)
+    drive_front_share: float = _p(1.0, "1", "front axle's share of drive torque "
+                                  "(1 = front-wheel drive)", 0.0, 1.0, source=_ASSUMED)
+    brake_front_share: float = _p(0.65, "1", "front axle's share of brake torque",
+                                  0.0, 1.0, source=_ASSUMED)
+    speed_controller_gain: float = _p(2.0, "1/s", "speed controller: commanded "
+                                      "acceleration per m/s of speed error", 0.0, 100.0,
+                                      source="design choice")
+    max_drive_torque: float = _p(3000.0, "N m", "largest total drive torque at the wheels",
+                                 0.0, 1.0e5, source=_ASSUMED)
+    max_brake_torque: float = _p(8000.0, "N m", "largest total brake torque at the wheels",
+                                 0.0, 1.0e5, source=_ASSUMED)
+    # --- 4-DOF model option ----------------------------------------------------------------
+    roll_gravity_4dof: float = _p(0.0, "1", "1 adds the gravity term m g h phi to the "
+                                  "4-DOF roll equation (eq 7/15 omit it; PAPER-NOTES)",
+                                  0.0, 1.0, source="PAPER-NOTES decision")
+
+    def __post_init__(self) -> None:
+        for spec in PARAMETER_SPECS.values():
+            value = getattr(self, spec.name)
+            _check_value(spec, value)
+        if self.cg_to_front_axle >= self.wheelbase:
+            raise ParameterError(
+                f"parameter 'cg_to_front_axle' = {self.cg_to_front_axle:g} m must be less "
+                f"than 'wheelbase' = {self.wheelbase:g} m"
+            )
+
+    # --- derived quantities (documented so that tests and models agree) -------------------
+    @property
+    def cg_to_rear_axle(self) -> float:
+        """b = wheelbase - a, m."""
+        return self.wheelbase - self.cg_to_front_axle
+
+    @property
+    def total_mass(self) -> float:
+        """Sprung plus the four unsprung masses, kg."""
+        return self.sprung_mass + 2.0 * (self.unsprung_mass_front + self.unsprung_mass_rear)
+
+    @property
+    def roll_axis_height_at_cg(self) -> float:
+        """Height of the roll axis under the CG, interpolated between the roll centres, m."""
+        b = self.cg_to_rear_axle
+        return (self.roll_centre_height_front * b
+                + self.roll_centre_height_rear * self.cg_to_front_axle) / self.wheelbase
+
+    @property
+    def roll_arm(self) -> float:
+        """h: CG height above the roll axis, m."""
+        return self.cg_height - self.roll_axis_height_at_cg
+
+    def replace(self, **changes: float) -> VehicleParameters:
+        """A copy with some parameters changed (validated); unknown names are refused."""
+        check_names(changes)
+        return dataclasses.replace(self, **changes)
+
+    def as_dict(self) -> dict[str, float]:
+        return {name: float(getattr(self, name)) for name in PARAMETER_SPECS}
+
+    def as_array(self) -> np.ndarray:
+        """Values in :data:`PARAMETER_NAMES` order (the compiled models' layout)."""
+        return np.array([getattr(self, name) for name in PARAMETER_NAMES], dtype=np.float64)
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, Any], *, source: str = "") -> VehicleParameters:
+        """Parameters from a name -> value mapping; unnamed ones keep their defaults."""
+        check_names(values, source=source)
+        converted: dict[str, float] = {}
+        for name, value in values.items():
+            try:
+                converted[name] = float(value)
+            except (TypeError, ValueError) as err:
+                where = f" in {source}" if source else ""
+                raise ParameterError(
+                    f"parameter '{name}'{where}: {value!r} is not a number"
+                ) from err
+        return cls(**converted)
+
+
+def _check_value(spec: ParameterSpec, value: float) -> None:
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        raise ParameterError(f"parameter '{spec.name}' must be a number, got {value!r}")
+    if not math.isfinite(value) or not spec.minimum <= value <= spec.maximum:
+        raise ParameterError(
+            f"parameter '{spec.name}' = {value!r} {spec.unit} is outside its allowed range "
+            f"[{spec.minimum:g}, {spec.maximum:g}] {spec.unit}"
+        )
+
+
+def _build_specs() -> dict[str, ParameterSpec]:
+    specs: dict[str, ParameterSpec] = {}
+    for f in dataclasses.fields(VehicleParameters):
+        meta = f.metadata
+        specs[f.name] = ParameterSpec(
+            name=f.name,
+            unit=meta["unit"],
+            description=meta["description"],
+            minimum=float(meta["minimum"]),
+            maximum=float(meta["maximum"]),
+            carsim=meta["carsim"],
+            source=meta["source"],
+        )
+    return specs
+
+
+PARAMETER_SPECS: dict[str, ParameterSpec] = _build_specs()
+PARAMETER_NAMES: tuple[str, ...] = tuple(PARAMETER_SPECS)
+PARAMETER_INDEX: dict[str, int] = {name: i for i, name in enumerate(PARAMETER_NAMES)}
+
+#: The paper's eleven design variables (Section 4), in the order of Table 1.
+PAPER_DESIGN_VARIABLES: tuple[str, ...] = (
+    "roll_inertia",
+    "spring_stiffness_fr", "spring_stiffness_fl", "spring_stiffness_rr", "spring_stiffness_rl",
+    "damping_fr", "damping_fl", "damping_rr", "damping_rl",
+    "roll_damping", "roll_stiffness",
+)
+
+#: Parameters the 4-DOF model reads (the others do not affect it).
+FOUR_DOF_PARAMETERS: tuple[str, ...] = (
+    "sprung_mass", "unsprung_mass_front", "unsprung_mass_rear", "roll_inertia", "yaw_inertia",
+    "cg_height", "cg_to_front_axle", "wheelbase", "track_front", "track_rear",
+    "roll_centre_height_front", "roll_centre_height_rear",
+    "spring_stiffness_fl", "spring_stiffness_fr", "spring_stiffness_rl", "spring_stiffness_rr",
+    "damping_fl", "damping_fr", "damping_rl", "damping_rr", "roll_stiffness", "roll_damping",
+    "tyre_vertical_stiffness", "tyre_nominal_load", "tyre_cornering_stiffness",
+    "tyre_cornering_stiffness_peak_load", "steering_ratio", "roll_gravity_4dof",
+)
+
+
+def check_names(names: Iterable[str], *, source: str = "") -> None:
+    """Raise ParameterError for the first unknown parameter name."""
+    for name in names:
+        if name not in PARAMETER_SPECS:
+            where = f" in {source}" if source else ""
+            close = [n for n in PARAMETER_NAMES if n.split("_")[0] == str(name).split("_")[0]]
+            hint = f"; similar: {', '.join(close[:6])}" if close else ""
+            raise ParameterError(f"unknown vehicle parameter '{name}'{where}{hint}")
+
+
+def parameter_range(name: str) -> tuple[float, float]:
+    check_names([name])
+    spec = PARAMETER_SPECS[name]
+    return spec.minimum, spec.maximum
+
+
+# --- files ----------------------------------------------------------------------------------
+
+#: Keys of a sim_node parameter file that are node settings, not vehicle parameters.
+NODE_SETTINGS: frozenset[str] = frozenset(
+    {"model", "dt", "publish_rate", "mode", "publish_clock", "frame_id", "use_sim_time",
+     "initial_speed"}
+)
+
+
+def read_parameter_mapping(path: Path | str) -> dict[str, Any]:
+    """The ``ros__parameters`` mapping of a ROS parameter file, or a flat mapping.
+
+    Accepts ``{node_name: {ros__parameters: {...}}}`` (any node name, ``/**`` included) or
+    a plain ``{name: value}`` mapping.
+    """
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except OSError as err:
+        raise ParameterError(f"cannot read vehicle file {path}: {err.strerror}") from err
+    except yaml.YAMLError as err:
+        raise ParameterError(f"vehicle file {path} is not valid YAML: {err}") from err
+    if not isinstance(data, dict):
+        raise ParameterError(f"vehicle file {path}: expected a mapping at the top level")
+    for value in data.values():
+        if isinstance(value, dict) and "ros__parameters" in value:
+            params = value["ros__parameters"]
+            if not isinstance(params, dict):
+                raise ParameterError(f"vehicle file {path}: ros__parameters is not a mapping")
+            return dict(params)
+    return dict(data)
+
+
+def load_vehicle_file(
+    path: Path | str, *, base: VehicleParameters | None = None
+) -> VehicleParameters:
+    """Vehicle parameters from a YAML file (see :func:`read_parameter_mapping`).
+
+    Node settings such as ``model`` or ``dt`` are ignored; unknown names are refused.
+    """
+    mapping = read_parameter_mapping(path)
+    values = {k: v for k, v in mapping.items() if k not in NODE_SETTINGS}
+    base = base or VehicleParameters()
+    check_names(values, source=str(path))
+    try:
+        return base.replace(**{k: float(v) for k, v in values.items()})
+    except (TypeError, ValueError) as err:
+        raise ParameterError(f"vehicle file {path}: {err}") from err
+    except ParameterError as err:
+        raise ParameterError(f"vehicle file {path}: {err}") from err
+
+
+def write_parameter_file(
+    path: Path | str,
+    params: VehicleParameters,
+    *,
+    node_name: str = "sim_node",
+    settings: Mapping[str, Any] | None = None,
+    header: str = "",
+) -> Path:
+    """Write a sim_node parameter file with every vehicle parameter (and node settings)."""
+    path = Path(path)
+    body: dict[str, Any] = dict(settings or {})
+    body.update(params.as_dict())
+    text = yaml.safe_dump({node_name: {"ros__parameters": body}}, sort_keys=False)
+    lines = [f"# {line}" for line in header.splitlines()] if header else []
+    path.write_text("\n".join([*lines, text]) if lines else text)
+    return path
