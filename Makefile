@@ -1,0 +1,36 @@
+# vehicle_roll_sim: make setup | make test | make lint | make bench | make lock | make clean
+# `make setup` is idempotent and takes seconds when nothing changed; every other target
+# depends on it. Commands run in the project environment (env.sh) via scripts/in-env.
+
+SHELL := /bin/bash
+.DEFAULT_GOAL := test
+
+VENV_PY := $(CURDIR)/.venv/bin/python
+IN_ENV := $(CURDIR)/scripts/in-env
+
+# DDS stays on this machine, whatever the caller's environment says.
+export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
+export RMW_IMPLEMENTATION := rmw_fastrtps_cpp
+
+.PHONY: setup lint test bench lock clean
+
+setup:
+	@bash scripts/setup.sh
+
+lint: setup
+	@$(IN_ENV) ruff check .
+	@$(IN_ENV) mypy
+
+test: lint
+	@$(IN_ENV) pytest
+
+bench: setup
+	@mkdir -p results
+	@$(IN_ENV) vrs bench --json > results/bench.json.tmp && mv results/bench.json.tmp results/bench.json
+	@cat results/bench.json
+
+lock: setup
+	@bash scripts/setup.sh lock
+
+clean:
+	rm -rf build install log .venv .mypy_cache .ruff_cache .pytest_cache .*-setup.log .setup.lock

@@ -1,0 +1,223 @@
+#!/usr/bin/env bash
+# `make setup`: prepare this checkout on a fresh machine, idempotently.
+#
+#   tools  cmake, a C and C++ compiler, make and python3.11 (apt-get installs what is
+#          missing when running as root; otherwise one line names what to install)
+#   venv   .venv with the pinned requirements*.txt (constraints: requirements-lock.txt),
+#          then the ROS wheels' exported CMake files are pointed at this machine's Python
+#          and NumPy headers (scripts/fix_wheel_cmake.py)
+#   build  colcon build --base-paths . msg_defs --symlink-install into install/
+#
+# venv and build keep a stamp holding the hash of their inputs and are skipped when nothing
+# changed. A failed step prints ONE line `make setup: failed: WHAT (see LOG)` and exits 1;
+# its stamp is removed first, so the next run does the step again.
+#
+# Usage: scripts/setup.sh [all|tools|venv|build|check|lock]
+#   check  exit 0 when the venv and the build are up to date, 1 otherwise; changes nothing
+#   lock   rewrite requirements-lock.txt from the installed .venv
+# Environment: VRS_NO_APT=1 never runs apt-get; VRS_REQUIRED_TOOLS replaces the tool list.
+set -uo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd -P)"
+cd "$ROOT" || exit 1
+
+PYTHON=python3.11
+VENV="$ROOT/.venv"
+VENV_PY="$VENV/bin/python"
+VENV_STAMP="$VENV/.setup-stamp"
+BUILD_STAMP="$ROOT/install/.setup-stamp"
+TOOLS_LOG=.tools-setup.log
+VENV_LOG=.venv-setup.log
+BUILD_LOG=.build-setup.log
+
+fail() {
+    echo "make setup: failed: $*" >&2
+    exit 1
+}
+
+# run_logged WHAT LOG CMD...: run CMD with its output appended to LOG; fail naming WHAT.
+run_logged() {
+    local what=$1 log=$2
+    shift 2
+    echo "+ $*" >>"$log"
+    "$@" >>"$log" 2>&1 </dev/null || fail "$what (see $log)"
+}
+
+# hash_inputs PATH...: one hash over the names and contents of the given files.
+hash_inputs() {
+    local path
+    for path in "$@"; do
+        printf '%s\n' "$path"
+        if [ -f "$path" ]; then sha256sum <"$path"; fi
+    done | sha256sum | cut -d' ' -f1
+}
+
+stamp_is() { [ -f "$1" ] && [ "$(cat "$1")" = "$2" ]; }
+
+# ---------------------------------------------------------------------------------- tools
+apt_package_for() {
+    case $1 in
+        cc | gcc) echo gcc ;;
+        c++ | g++) echo g++ ;;
+        python3.11) echo "python3.11 python3.11-venv python3.11-dev" ;;
+        *) echo "$1" ;;
+    esac
+}
+
+missing_tools() {
+    local tool
+    for tool in ${VRS_REQUIRED_TOOLS:-python3.11 cmake cc c++ make}; do
+        command -v "$tool" >/dev/null 2>&1 || echo "$tool"
+    done
+    if [ -z "${VRS_REQUIRED_TOOLS:-}" ] && command -v "$PYTHON" >/dev/null 2>&1 &&
+        ! "$PYTHON" -c 'import ensurepip, venv' >/dev/null 2>&1; then
+        echo python3.11-venv
+    fi
+}
+
+step_tools() {
+    local missing packages=() tool
+    missing=$(missing_tools)
+    [ -z "$missing" ] && return 0
+    for tool in $missing; do
+        # shellcheck disable=SC2207
+        packages+=($(apt_package_for "$tool"))
+    done
+    if [ "${VRS_NO_APT:-0}" != 1 ] && [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+        echo "make setup: installing ${packages[*]} with apt-get (log: $TOOLS_LOG)"
+        : >"$TOOLS_LOG"
+        run_logged "apt-get update" "$TOOLS_LOG" apt-get update
+        run_logged "apt-get install ${packages[*]}" "$TOOLS_LOG" \
+            env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${packages[@]}"
+        missing=$(missing_tools)
+        [ -z "$missing" ] || fail "still missing after apt-get install: $(echo $missing) (see $TOOLS_LOG)"
+    else
+        fail "missing tools: $(echo $missing); install them (Debian/Ubuntu: apt-get install ${packages[*]})"
+    fi
+}
+
+# ----------------------------------------------------------------------------------- venv
+requirement_files() { ls requirements*.txt 2>/dev/null | sort; }
+
+venv_key() {
+    local version
+    version=$("$PYTHON" -c 'import sys; print(sys.version)' 2>/dev/null) || fail "$PYTHON does not run"
+    # shellcheck disable=SC2046
+    echo "$version $(hash_inputs $(requirement_files) scripts/setup.sh scripts/fix_wheel_cmake.py)"
+}
+
+venv_usable() {
+    local want have
+    [ -x "$VENV_PY" ] || return 1
+    want=$("$PYTHON" -c 'import platform; print(platform.python_version())') || return 1
+    have=$("$VENV_PY" -c 'import platform; print(platform.python_version())' 2>/dev/null) || return 1
+    [ "$want" = "$have" ]
+}
+
+step_venv() {
+    local key args=()
+    key=$(venv_key) || exit 1
+    stamp_is "$VENV_STAMP" "$key" && return 1
+    rm -f "$VENV_STAMP" "$BUILD_STAMP"
+    : >"$VENV_LOG"
+    echo "make setup: installing the pinned requirements into .venv (log: $VENV_LOG)"
+    if ! venv_usable; then
+        rm -rf "$VENV"
+        run_logged "$PYTHON -m venv .venv" "$VENV_LOG" "$PYTHON" -m venv "$VENV"
+    fi
+    for file in requirements.txt requirements-dev.txt; do
+        [ -f "$file" ] && args+=(-r "$file")
+    done
+    [ -f requirements-lock.txt ] && args+=(-c requirements-lock.txt)
+    run_logged "pip install" "$VENV_LOG" \
+        "$VENV_PY" -m pip install --no-input --disable-pip-version-check "${args[@]}"
+    run_logged "rewrite of the ROS wheels' CMake paths" "$VENV_LOG" \
+        "$VENV_PY" scripts/fix_wheel_cmake.py "$VENV"
+    run_logged "import check of the venv" "$VENV_LOG" \
+        "$VENV_PY" -c 'import rclpy, rclpy.executors, std_msgs.msg, sensor_msgs.msg, rosgraph_msgs.msg, numpy, scipy, numba, pymoo, rosbags, mcap, matplotlib, yaml, psutil'
+    echo "$key" >"$VENV_STAMP"
+    return 0
+}
+
+# ---------------------------------------------------------------------------------- build
+# The build sees only the venv: no other ROS installation, no inherited wheel bootstrap.
+build_env() {
+    env -u PYTHONPATH -u COLCON_PREFIX_PATH -u LD_LIBRARY_PATH -u _ROS_WHEELS_BOOTSTRAP_COMPLETE \
+        -u ROS_DISTRO -u ROS_VERSION -u ROS_PYTHON_VERSION \
+        PATH="$VENV/bin:$PATH" VIRTUAL_ENV="$VENV" \
+        AMENT_PREFIX_PATH="$VENV" CMAKE_PREFIX_PATH="$VENV" "$@"
+}
+
+build_key() {
+    # Python sources are symlinked (--symlink-install): only the package metadata, the
+    # interface sources and the list of installed data files need a rebuild.
+    # shellcheck disable=SC2046
+    hash_inputs "$VENV_STAMP" scripts/setup.sh package.xml setup.py setup.cfg \
+        $(find resource msg_defs -type f 2>/dev/null | sort) \
+        "data: $(find config launch bags -type f ! -name '.*' 2>/dev/null | sort | tr '\n' ' ')"
+}
+
+step_build() {
+    local key names
+    key=$(build_key)
+    stamp_is "$BUILD_STAMP" "$key" && [ -f install/setup.bash ] && return 1
+    rm -f "$BUILD_STAMP"
+    : >"$BUILD_LOG"
+    echo "make setup: building vehicle_roll_sim_msgs and vehicle_roll_sim with colcon (log: $BUILD_LOG)"
+    names=$(build_env colcon list --base-paths . msg_defs --names-only 2>>"$BUILD_LOG" | sort | tr '\n' ' ')
+    [ "$names" = "vehicle_roll_sim vehicle_roll_sim_msgs " ] ||
+        fail "colcon list --base-paths . msg_defs found '${names% }', expected vehicle_roll_sim and vehicle_roll_sim_msgs (see $BUILD_LOG)"
+    run_logged "colcon build" "$BUILD_LOG" build_env colcon build --base-paths . msg_defs \
+        --symlink-install --event-handlers console_cohesion+ \
+        --cmake-args -DPython3_EXECUTABLE="$VENV_PY" -DBUILD_TESTING=OFF -DCMAKE_BUILD_TYPE=Release
+    run_logged "import check of the built packages" "$BUILD_LOG" env -u _ROS_WHEELS_BOOTSTRAP_COMPLETE \
+        bash -c '. ./env.sh && python -c "import vehicle_roll_sim_msgs.msg, vehicle_roll_sim_msgs.srv, vehicle_roll_sim.cli" && command -v vrs'
+    echo "$key" >"$BUILD_STAMP"
+    return 0
+}
+
+# ----------------------------------------------------------------------------------- main
+check() {
+    [ -x "$VENV_PY" ] && stamp_is "$VENV_STAMP" "$(venv_key)" || { echo "make setup: .venv is out of date" >&2; return 1; }
+    stamp_is "$BUILD_STAMP" "$(build_key)" || { echo "make setup: install/ is out of date" >&2; return 1; }
+}
+
+lock() {
+    [ -x "$VENV_PY" ] || fail "no .venv: run make setup first"
+    {
+        echo "# Generated by 'make lock' from the installed .venv: the versions of every package,"
+        echo "# used as pip constraints by make setup. Direct requirements are pinned in requirements*.txt."
+        "$VENV_PY" scripts/freeze_lock.py
+    } >requirements-lock.txt.tmp && mv requirements-lock.txt.tmp requirements-lock.txt ||
+        fail "make lock"
+    echo "make lock: wrote requirements-lock.txt"
+}
+
+with_lock() {
+    # Several engineers (and their test runs) share a checkout: one setup at a time.
+    if command -v flock >/dev/null 2>&1; then
+        exec 9>"$ROOT/.setup.lock"
+        flock -w 1800 9 || fail "another make setup held .setup.lock for 30 minutes"
+    fi
+}
+
+main() {
+    local did=0
+    case ${1:-all} in
+        tools) step_tools ;;
+        venv) with_lock; step_tools; step_venv || echo "make setup: .venv up to date" ;;
+        build) with_lock; step_build || echo "make setup: install/ up to date" ;;
+        check) check ;;
+        lock) lock ;;
+        all)
+            with_lock
+            step_tools
+            step_venv && did=1
+            step_build && did=1
+            [ $did = 1 ] || echo "make setup: up to date"
+            ;;
+        *) echo "usage: scripts/setup.sh [all|tools|venv|build|check|lock]" >&2; exit 2 ;;
+    esac
+}
+
+main "$@"
