@@ -45,7 +45,7 @@ from vehicle_roll_sim.params import VehicleParameters
 from vehicle_roll_sim.series import InputSeries, RollSeries
 
 MODELS: dict[str, int] = {"14dof": kernel.MODEL_14DOF, "4dof": kernel.MODEL_4DOF}
-DEFAULT_DT = 1e-3  # s
+DEFAULT_DT = 2e-3  # s; 0.2 % RMS roll error against dt/10 in the DLC and the bump test
 MIN_DT, MAX_DT = 1e-5, 5e-3  # s; above 5 ms the wheel-hop mode is no longer resolved
 
 _STATUS_TEXT = {

@@ -14,6 +14,9 @@ import numpy as np
 from vehicle_roll_sim import model4, model14
 from vehicle_roll_sim.model14 import (
     AIRBORNE,
+    CH_LATERAL_SPEED,
+    CH_LONGITUDINAL_SPEED,
+    CH_SIDESLIP_ANGLE,
     HEADING,
     HEAVE,
     HEAVE_RATE,
@@ -32,6 +35,7 @@ from vehicle_roll_sim.model14 import (
     ROLL_RATE,
     UNSPRUNG_POSITION,
     UNSPRUNG_VELOCITY,
+    V_LOW,
     WHEEL_SPEED,
     X_POSITION,
     Y_POSITION,
@@ -110,6 +114,9 @@ def advance(model: int, kc: np.ndarray, x: np.ndarray, inputs: np.ndarray, dt: f
                     w = 0.0
                 for c in range(N_CHANNELS):
                     out[j, c] = prev_ch[c] + w * (ch[c] - prev_ch[c])
+            # the sideslip angle from the interpolated speeds (saves an atan2 per step)
+            out[j, CH_SIDESLIP_ANGLE] = math.atan2(
+                out[j, CH_LATERAL_SPEED], max(abs(out[j, CH_LONGITUDINAL_SPEED]), V_LOW))
             j += 1
         if j >= n_out or k == k_stop:
             return j  # x is the state of step k and prev_ch still holds step k-1

@@ -319,8 +319,12 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
             delta = delta_fr
         else:
             delta = 0.0
-        cd = math.cos(delta)
-        sd = math.sin(delta)
+        if i < 2:
+            cd = math.cos(delta)
+            sd = math.sin(delta)
+        else:
+            cd = 1.0
+            sd = 0.0
         vx_c = u - yi * r
         vy_c = v + xi * r
         v_long = vx_c * cd + vy_c * sd
@@ -419,7 +423,7 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
     ch[CH_ROLL_ACCELERATION] = roll_acc
     ch[CH_LATERAL_ACCELERATION] = a_y
     ch[CH_YAW_RATE] = r
-    ch[CH_SIDESLIP_ANGLE] = math.atan2(v, max(abs(u), V_LOW))
+    ch[CH_SIDESLIP_ANGLE] = 0.0  # computed from u and v at the output times (kernel)
     ch[CH_LONGITUDINAL_SPEED] = u
     ch[CH_LATERAL_SPEED] = v
     ch[CH_HEAVE] = z

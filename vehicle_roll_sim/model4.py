@@ -253,7 +253,7 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
     ch[CH_ROLL_ACCELERATION] = roll_acc
     ch[CH_LATERAL_ACCELERATION] = a_y
     ch[CH_YAW_RATE] = r
-    ch[CH_SIDESLIP_ANGLE] = math.atan2(v, u_div)
+    ch[CH_SIDESLIP_ANGLE] = 0.0  # computed from u and v at the output times (kernel)
     ch[CH_LONGITUDINAL_SPEED] = u
     ch[CH_LATERAL_SPEED] = v
     ch[CH_HEAVE] = z_s

@@ -69,6 +69,8 @@ def tyre_coefficients(params: VehicleParameters) -> list[float]:
 def magic_formula(b: float, c: float, d: float, e: float, slip: float) -> float:
     """Pacejka's pure-slip curve."""
     bx = b * slip
+    if e == 0.0:  # saves one arctangent for the common E = 0
+        return d * math.sin(c * math.atan(bx))
     return d * math.sin(c * math.atan(bx - e * (bx - math.atan(bx))))
 
 
@@ -82,7 +84,7 @@ def cornering_stiffness(tc: np.ndarray, offset: int, fz: float) -> float:
             / tc[offset + TYRE_LOAD_LAW_NORM])
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def tyre_forces(tc: np.ndarray, offset: int, fz: float, slip_ratio: float,
                 slip_angle: float) -> tuple[float, float, float]:
     """(Fx, Fy, dFx/dslip_ratio) in the tyre frame for one tyre.
