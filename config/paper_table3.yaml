@@ -1,0 +1,57 @@
+# The paper's chosen solution (Zulkarnain et al., Table 3), under the PAPER-NOTES reading.
+# 
+# Table 3 as printed (spring and damper columns swapped like Table 1):
+#   I_r 825; K_sfr 829; K_sfl 798; K_srr 813; K_srl 802;
+#   C_sfr 35019; C_sfl 34560; C_srr 35009; C_srl 36008; C_phi 3905; K_phi 57240
+# Decision (PAPER-NOTES): springs FR 35019, FL 34560, RR 35009, RL 36008 N/m;
+# dampers FR 829, FL 798, RR 813, RL 802 N s/m; I_r 825 kg m^2; C_phi 3905 N m s/rad;
+# K_phi 57240 N m/rad. The other parameters are those of paper_table1.yaml.
+sim_node:
+  ros__parameters:
+    model: 14dof
+    sprung_mass: 1100.0
+    unsprung_mass_front: 40.0
+    unsprung_mass_rear: 35.0
+    roll_inertia: 825.0
+    pitch_inertia: 1800.0
+    yaw_inertia: 2000.0
+    cg_height: 0.5
+    cg_to_front_axle: 1.1
+    wheelbase: 2.6
+    track_front: 1.45
+    track_rear: 1.45
+    roll_centre_height_front: 0.05
+    roll_centre_height_rear: 0.1
+    spring_stiffness_fl: 34560.0
+    spring_stiffness_fr: 35019.0
+    spring_stiffness_rl: 36008.0
+    spring_stiffness_rr: 35009.0
+    damping_fl: 798.0
+    damping_fr: 829.0
+    damping_rl: 802.0
+    damping_rr: 813.0
+    roll_stiffness: 57240.0
+    roll_damping: 3905.0
+    roll_stiffness_front_share: 0.55
+    tyre_vertical_stiffness: 200000.0
+    wheel_radius: 0.3
+    wheel_spin_inertia: 0.9
+    tyre_friction: 1.0
+    tyre_friction_load_sensitivity: -0.1
+    tyre_nominal_load: 4000.0
+    tyre_cornering_stiffness: 60000.0
+    tyre_cornering_stiffness_peak_load: 2.5
+    tyre_lateral_shape: 1.3
+    tyre_lateral_curvature: -0.5
+    tyre_slip_stiffness: 18.0
+    tyre_longitudinal_shape: 1.65
+    tyre_longitudinal_curvature: 0.0
+    rolling_resistance: 0.012
+    steering_ratio: 16.0
+    drag_area: 0.65
+    drive_front_share: 1.0
+    brake_front_share: 0.65
+    speed_controller_gain: 2.0
+    max_drive_torque: 3000.0
+    max_brake_torque: 8000.0
+    roll_gravity_4dof: 0.0

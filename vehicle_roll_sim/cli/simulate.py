@@ -1,0 +1,173 @@
+"""``vrs simulate``: run a model through a named scenario or a benchmark bag's inputs."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vehicle_roll_sim.engine import DEFAULT_DT, MODELS, SimulationResult, simulate
+from vehicle_roll_sim.errors import ParameterError, ScenarioError
+from vehicle_roll_sim.params import VehicleParameters, load_vehicle_file
+from vehicle_roll_sim.scenarios import SCENARIOS, make_scenario
+from vehicle_roll_sim.series import ROLL_FIELDS, InputSeries
+
+INPUT_COLUMNS: tuple[str, ...] = (
+    "steering_wheel_angle", "road_wheel_angle_fl", "road_wheel_angle_fr", "target_speed",
+    "drive_torque", "road_height_fl", "road_height_fr", "road_height_rl", "road_height_rr",
+)
+
+
+def register(subparsers: Any) -> None:
+    parser = subparsers.add_parser(
+        "simulate", help="run the 4-DOF or 14-DOF model through a scenario",
+        description="Run a model through a named scenario (or a benchmark bag's inputs) "
+                    "and write the response as CSV or as a rosbag2 MCAP bag.")
+    parser.add_argument("--model", choices=sorted(MODELS), default="14dof")
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument("--scenario", choices=sorted(SCENARIOS))
+    source.add_argument("--inputs", type=Path, metavar="BAG",
+                        help="drive the model with a benchmark bag's inputs")
+    parser.add_argument("--speed-kmh", type=float, help="scenario speed (default per scenario)")
+    parser.add_argument("--duration", type=float, help="s (default per scenario / the bag)")
+    parser.add_argument("--vehicle", type=Path, metavar="FILE",
+                        help="vehicle parameter file (sim_node YAML or flat mapping)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        dest="overrides", help="override a vehicle parameter (repeatable)")
+    parser.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
+                        dest="options",
+                        help="scenario option, e.g. height=0.05, road_class=D (repeatable)")
+    parser.add_argument("--dt", type=float, default=DEFAULT_DT, help="integration step, s")
+    parser.add_argument("--out", type=Path, metavar="FILE.csv|BAG",
+                        help="write the response: a .csv file, or a bag directory / .mcap")
+    parser.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
+    parser.set_defaults(func=run)
+
+
+def _parse_pairs(pairs: list[str], what: str) -> dict[str, str]:
+    parsed: dict[str, str] = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or not key:
+            raise ScenarioError(f"{what} '{pair}' is not KEY=VALUE")
+        parsed[key.strip()] = value.strip()
+    return parsed
+
+
+def vehicle_from_args(vehicle: Path | None, overrides: list[str]) -> VehicleParameters:
+    params = load_vehicle_file(vehicle) if vehicle else VehicleParameters()
+    values: dict[str, float] = {}
+    for key, text in _parse_pairs(overrides, "--set").items():
+        try:
+            values[key] = float(text)
+        except ValueError as err:
+            raise ParameterError(f"--set {key}={text}: '{text}' is not a number") from err
+    return params.replace(**values) if values else params
+
+
+def _option_value(text: str) -> Any:
+    for convert in (int, float):
+        try:
+            return convert(text)
+        except ValueError:
+            pass
+    return text
+
+
+def summary(result: SimulationResult, *, scenario: str, total_wall_s: float) -> dict[str, Any]:
+    roll = result.roll_angle
+    sim_time = float(result.time[-1] - result.time[0])
+    wall = max(result.wall_time_s, 1e-12)
+    return {
+        "model": result.model,
+        "scenario": scenario,
+        "sim_time_s": sim_time,
+        "wall_time_s": result.wall_time_s,
+        "total_wall_time_s": total_wall_s,
+        "real_time_factor": sim_time / wall,
+        "steps": result.steps,
+        "dt_s": result.dt,
+        "peak_roll_deg": math.degrees(float(np.max(np.abs(roll)))),
+        "peak_roll_rate_dps": math.degrees(float(np.max(np.abs(result.roll_rate)))),
+        "rms_roll_deg": math.degrees(float(np.sqrt(np.mean(roll**2)))),
+        "peak_lateral_acceleration_g": float(
+            np.max(np.abs(result.channel("lateral_acceleration")))) / 9.80665,
+    }
+
+
+def input_columns(inputs: InputSeries, time: np.ndarray) -> dict[str, np.ndarray]:
+    """The inputs resampled on ``time`` (linear interpolation), by CSV column name."""
+    columns = {
+        "steering_wheel_angle": inputs.steering_wheel_angle,
+        "road_wheel_angle_fl": inputs.road_wheel_angle_fl,
+        "road_wheel_angle_fr": inputs.road_wheel_angle_fr,
+        "target_speed": inputs.target_speed,
+        "drive_torque": inputs.drive_torque,
+    }
+    for i, wheel in enumerate(("fl", "fr", "rl", "rr")):
+        columns[f"road_height_{wheel}"] = inputs.road_height[:, i]
+    return {name: np.interp(time, inputs.time, values) for name, values in columns.items()}
+
+
+def write_csv(path: Path, result: SimulationResult, inputs: InputSeries) -> None:
+    """``time``, the RollState fields, then the inputs; SI units."""
+    columns: dict[str, np.ndarray] = {"time": result.time}
+    columns.update({name: result.channel(name) for name in ROLL_FIELDS})
+    columns.update(input_columns(inputs, result.time))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(columns)
+        data = np.column_stack(list(columns.values()))
+        writer.writerows(data.tolist())
+
+
+def run(args: argparse.Namespace) -> int:
+    params = vehicle_from_args(args.vehicle, args.overrides)
+    options = {k: _option_value(v) for k, v in _parse_pairs(args.options, "--option").items()}
+    metadata: dict[str, Any] = {}
+    if args.inputs is not None:
+        from vehicle_roll_sim.bag import read_benchmark_bag
+
+        benchmark = read_benchmark_bag(args.inputs)
+        inputs = benchmark.inputs
+        scenario = f"bag:{args.inputs}"
+        output_time = inputs.time
+        if args.duration is not None:
+            output_time = output_time[output_time <= args.duration + 1e-12]
+        metadata["source_bag"] = str(args.inputs)
+    else:
+        inputs = make_scenario(args.scenario, params, speed_kmh=args.speed_kmh,
+                               duration=args.duration, options=options)
+        scenario = args.scenario
+        output_time = inputs.time
+    started = time.perf_counter()
+    result = simulate(params, inputs, model=args.model, dt=args.dt, output_time=output_time)
+    total = time.perf_counter() - started
+    if args.out is not None:
+        if args.out.suffix.lower() == ".csv":
+            write_csv(args.out, result, inputs)
+        else:
+            from vehicle_roll_sim.simulation_bag import write_simulation_bag
+
+            write_simulation_bag(args.out, result, inputs, params=params,
+                                 metadata={"scenario": scenario, **metadata})
+    info = summary(result, scenario=scenario, total_wall_s=total)
+    if args.out is not None:
+        info["out"] = str(args.out)
+    if args.json:
+        sys.stdout.write(json.dumps(info) + "\n")
+    else:
+        sys.stderr.write(
+            f"{info['model']} {scenario}: {info['sim_time_s']:.2f} s simulated in "
+            f"{info['wall_time_s'] * 1e3:.1f} ms ({info['real_time_factor']:.0f}x real time), "
+            f"peak roll {info['peak_roll_deg']:.3f} deg, "
+            f"peak roll rate {info['peak_roll_rate_dps']:.2f} deg/s\n")
+    return 0
