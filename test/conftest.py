@@ -1,0 +1,47 @@
+"""Shared test configuration: DDS stays on this machine, each ROS test gets its own domain.
+
+Fixtures:
+  ros_domain_id         a ROS_DOMAIN_ID (1..101) leased for one test; also set in os.environ
+  ros_domain_id_module  the same, shared by the tests of one module (one node process group)
+  node_log_dir          a per-test directory for node process logs
+See ros_helpers.py for starting node processes and for an in-test rclpy node.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from hypothesis import settings
+from ros_helpers import LOCALHOST, acquire_domain_id
+
+# Never let a test talk DDS beyond this machine, however pytest was started.
+os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = LOCALHOST
+os.environ.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
+
+# numba compiles on first call: no per-example deadline.
+settings.register_profile("vrs", deadline=None, print_blob=True)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "vrs"))
+
+
+@pytest.fixture
+def ros_domain_id(monkeypatch: pytest.MonkeyPatch) -> Iterator[int]:
+    with acquire_domain_id() as lease:
+        monkeypatch.setenv("ROS_DOMAIN_ID", str(lease.domain_id))
+        monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", LOCALHOST)
+        yield lease.domain_id
+
+
+@pytest.fixture(scope="module")
+def ros_domain_id_module() -> Iterator[int]:
+    with acquire_domain_id() as lease:
+        yield lease.domain_id
+
+
+@pytest.fixture
+def node_log_dir(tmp_path: Path) -> Path:
+    path = tmp_path / "node-logs"
+    path.mkdir()
+    return path
