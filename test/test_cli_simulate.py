@@ -29,7 +29,7 @@ def test_json_summary_and_csv(tmp_path: Path, capsys: pytest.CaptureFixture[str]
                 "peak_roll_deg", "peak_roll_rate_dps", "rms_roll_deg",
                 "peak_lateral_acceleration_g"):
         assert key in info
-    assert info["model"] == "4dof" and info["steps"] == 5000
+    assert info["model"] == "4dof" and info["steps"] == 2000
     with out.open() as handle:
         rows = list(csv.reader(handle))
     header = rows[0]

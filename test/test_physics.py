@@ -159,8 +159,8 @@ def test_left_turn_gives_positive_lateral_acceleration_and_roll(model: str) -> N
 @pytest.mark.parametrize("scenario", ["dlc", "roll_bump"])
 def test_default_step_is_converged(model: str, scenario: str) -> None:
     inputs = make_scenario(scenario, PARAMS)
-    coarse = simulate(PARAMS, inputs, model=model, dt=DEFAULT_DT)
-    fine = simulate(PARAMS, inputs, model=model, dt=DEFAULT_DT / 10)
+    coarse = simulate(PARAMS, inputs, model=model, dt=DEFAULT_DT[model])
+    fine = simulate(PARAMS, inputs, model=model, dt=DEFAULT_DT[model] / 10)
     error = np.sqrt(np.mean((coarse.roll_angle - fine.roll_angle) ** 2))
     assert error / np.max(np.abs(fine.roll_angle)) < 0.01
 

@@ -15,6 +15,7 @@ series (held constant after its last sample). A run that leaves the physical ran
 
 from __future__ import annotations
 
+import functools
 import math
 import time as _time
 from collections.abc import Sequence
@@ -45,7 +46,9 @@ from vehicle_roll_sim.params import VehicleParameters
 from vehicle_roll_sim.series import InputSeries, RollSeries
 
 MODELS: dict[str, int] = {"14dof": kernel.MODEL_14DOF, "4dof": kernel.MODEL_4DOF}
-DEFAULT_DT = 2e-3  # s; 0.2 % RMS roll error against dt/10 in the DLC and the bump test
+#: Default step per model, s. Against a ten times smaller step the roll angle differs by
+#: 0.2 % (14-DOF, 2 ms) and 0.4 % (4-DOF, 5 ms) RMS of its peak in the DLC and bump tests.
+DEFAULT_DT: dict[str, float] = {"14dof": 2e-3, "4dof": 5e-3}
 MIN_DT, MAX_DT = 1e-5, 5e-3  # s; above 5 ms the wheel-hop mode is no longer resolved
 
 _STATUS_TEXT = {
@@ -62,16 +65,26 @@ def check_model(model: str) -> int:
         raise ScenarioError(f"unknown model '{model}'; choose one of: 4dof, 14dof") from None
 
 
+def default_dt(model: str) -> float:
+    check_model(model)
+    return DEFAULT_DT[model]
+
+
 def check_dt(dt: float) -> float:
     if not (math.isfinite(dt) and MIN_DT <= dt <= MAX_DT):
         raise ScenarioError(f"step size dt = {dt!r} s is outside [{MIN_DT:g}, {MAX_DT:g}] s")
     return float(dt)
 
 
+@functools.lru_cache(maxsize=512)
 def coefficients(params: VehicleParameters, model: str) -> np.ndarray:
+    """The compiled model's coefficient block (cached: parameters are immutable)."""
     if check_model(model) == kernel.MODEL_14DOF:
-        return model14.coefficients(params)
-    return model4.coefficients(params)
+        block = model14.coefficients(params)
+    else:
+        block = model4.coefficients(params)
+    block.flags.writeable = False
+    return block
 
 
 def initial_state(params: VehicleParameters, model: str, initial_speed: float) -> np.ndarray:
@@ -99,27 +112,32 @@ def sample_inputs(
 
     The active roll moments are constants or arrays on the input series' time axis.
     """
-    grid = np.arange(n_steps + 1) * dt
-    rows = np.empty((n_steps + 1, N_INPUTS))
     t = inputs.time
+    columns = _input_columns(inputs)
+    if np.ndim(roll_moment_front) != 0 or np.ndim(roll_moment_rear) != 0 or (
+            roll_moment_front != 0.0 or roll_moment_rear != 0.0):
+        columns = columns.copy()
+        columns[:, IN_ROLL_MOMENT_FRONT] = np.asarray(roll_moment_front, dtype=np.float64)
+        columns[:, IN_ROLL_MOMENT_REAR] = np.asarray(roll_moment_rear, dtype=np.float64)
+    return kernel.sample_rows(t, columns, dt, n_steps)
 
-    def interp(values: np.ndarray) -> np.ndarray:
-        return np.interp(grid, t, values)
 
-    rows[:, IN_STEERING_WHEEL_ANGLE] = interp(inputs.steering_wheel_angle)
-    rows[:, IN_ROAD_WHEEL_ANGLE_FL] = interp(inputs.road_wheel_angle_fl)
-    rows[:, IN_ROAD_WHEEL_ANGLE_FR] = interp(inputs.road_wheel_angle_fr)
-    rows[:, IN_TARGET_SPEED] = interp(inputs.target_speed)
-    rows[:, IN_DRIVE_TORQUE] = interp(inputs.drive_torque)
-    for i in range(4):
-        rows[:, IN_ROAD_HEIGHT + i] = interp(inputs.road_height[:, i])
-    for column, moment in ((IN_ROLL_MOMENT_FRONT, roll_moment_front),
-                           (IN_ROLL_MOMENT_REAR, roll_moment_rear)):
-        if np.ndim(moment) == 0:
-            rows[:, column] = float(moment)  # type: ignore[arg-type]
-        else:
-            rows[:, column] = interp(np.asarray(moment, dtype=np.float64))
-    return rows
+def _input_columns(inputs: InputSeries) -> np.ndarray:
+    """The input series as one (n, N_INPUTS) array, built once per series (cached on it)."""
+    cached: np.ndarray | None = getattr(inputs, "_columns", None)
+    if cached is not None:
+        return cached
+    t = inputs.time
+    columns = np.zeros((t.size, N_INPUTS))
+    columns[:, IN_STEERING_WHEEL_ANGLE] = inputs.steering_wheel_angle
+    columns[:, IN_ROAD_WHEEL_ANGLE_FL] = inputs.road_wheel_angle_fl
+    columns[:, IN_ROAD_WHEEL_ANGLE_FR] = inputs.road_wheel_angle_fr
+    columns[:, IN_TARGET_SPEED] = inputs.target_speed
+    columns[:, IN_DRIVE_TORQUE] = inputs.drive_torque
+    columns[:, IN_ROAD_HEIGHT:IN_ROAD_HEIGHT + 4] = inputs.road_height
+    columns.flags.writeable = False
+    object.__setattr__(inputs, "_columns", columns)  # the series is immutable
+    return columns
 
 
 def _output_time(inputs: InputSeries, output_time: np.ndarray | Sequence[float] | None
@@ -184,7 +202,7 @@ def simulate(
     inputs: InputSeries,
     *,
     model: str = "14dof",
-    dt: float = DEFAULT_DT,
+    dt: float | None = None,
     output_time: np.ndarray | Sequence[float] | None = None,
     initial_speed: float | None = None,
     roll_moment_front: np.ndarray | float = 0.0,
@@ -196,7 +214,7 @@ def simulate(
     and lasts until the last output time (default: the input time axis).
     """
     code = check_model(model)
-    dt = check_dt(dt)
+    dt = check_dt(default_dt(model) if dt is None else dt)
     out_time = _output_time(inputs, output_time)
     speed = float(inputs.target_speed[0]) if initial_speed is None else float(initial_speed)
     x = initial_state(params, model, speed)
@@ -241,7 +259,7 @@ def simulate_batch(
     inputs: InputSeries,
     *,
     model: str = "14dof",
-    dt: float = DEFAULT_DT,
+    dt: float | None = None,
     output_time: np.ndarray | Sequence[float] | None = None,
     initial_speed: float | None = None,
     workers: int | None = None,
@@ -252,7 +270,7 @@ def simulate_batch(
     the failure on are NaN.
     """
     code = check_model(model)
-    dt = check_dt(dt)
+    dt = check_dt(default_dt(model) if dt is None else dt)
     if not params:
         raise ScenarioError("simulate_batch needs at least one parameter set")
     out_time = _output_time(inputs, output_time)
@@ -285,10 +303,10 @@ class Stepper:
     """
 
     def __init__(self, params: VehicleParameters, *, model: str = "14dof",
-                 dt: float = DEFAULT_DT, initial_speed: float = 0.0) -> None:
+                 dt: float | None = None, initial_speed: float = 0.0) -> None:
         self.model = model
         self._code = check_model(model)
-        self.dt = check_dt(dt)
+        self.dt = check_dt(default_dt(model) if dt is None else dt)
         self.params = params
         self._kc = coefficients(params, model)
         self._x = initial_state(params, model, initial_speed)

@@ -153,6 +153,36 @@ def advance(model: int, kc: np.ndarray, x: np.ndarray, inputs: np.ndarray, dt: f
 
 
 @nb.njit(cache=True)
+def sample_rows(time: np.ndarray, columns: np.ndarray, dt: float, n_steps: int) -> np.ndarray:
+    """Input rows at ``t_k = k dt``, k = 0..n_steps: linear interpolation of ``columns``
+    (one row per sample of ``time``), held constant outside the samples. A step that falls
+    on a sample takes it exactly, so NaN ("unset") inputs stay NaN only where they are."""
+    n_samples, n_columns = columns.shape
+    rows = np.empty((n_steps + 1, n_columns))
+    upper = 1
+    for k in range(n_steps + 1):
+        t = k * dt
+        if n_samples == 1 or t <= time[0]:
+            rows[k] = columns[0]
+            continue
+        if t >= time[n_samples - 1]:
+            rows[k] = columns[n_samples - 1]
+            continue
+        while time[upper] < t:
+            upper += 1
+        lower = upper - 1
+        w = (t - time[lower]) / (time[upper] - time[lower])
+        if w == 0.0:
+            rows[k] = columns[lower]
+        elif w == 1.0:
+            rows[k] = columns[upper]
+        else:
+            for c in range(n_columns):
+                rows[k, c] = columns[lower, c] + w * (columns[upper, c] - columns[lower, c])
+    return rows
+
+
+@nb.njit(cache=True)
 def run(model: int, kc: np.ndarray, x: np.ndarray, inputs: np.ndarray, dt: float,
         out_time: np.ndarray, out: np.ndarray, status: np.ndarray) -> int:
     """A whole run from step 0 to the last output time (``x`` is modified in place)."""

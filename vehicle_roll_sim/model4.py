@@ -163,7 +163,7 @@ def initial_state(params: VehicleParameters, initial_speed: float) -> np.ndarray
     return x
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
              wheel_torque: np.ndarray, wheel_fx: np.ndarray, wheel_slope: np.ndarray,
              ch: np.ndarray) -> int:

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from vehicle_roll_sim.engine import DEFAULT_DT, MODELS, SimulationResult, simulate
+from vehicle_roll_sim.engine import MODELS, SimulationResult, simulate
 from vehicle_roll_sim.errors import ParameterError, ScenarioError
 from vehicle_roll_sim.params import VehicleParameters, load_vehicle_file
 from vehicle_roll_sim.scenarios import SCENARIOS, make_scenario
@@ -44,7 +44,8 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
                         dest="options",
                         help="scenario option, e.g. height=0.05, road_class=D (repeatable)")
-    parser.add_argument("--dt", type=float, default=DEFAULT_DT, help="integration step, s")
+    parser.add_argument("--dt", type=float,
+                        help="integration step, s (default 0.002 for 14dof, 0.005 for 4dof)")
     parser.add_argument("--out", type=Path, metavar="FILE.csv|BAG",
                         help="write the response: a .csv file, or a bag directory / .mcap")
     parser.add_argument("--json", action="store_true", help="print a JSON summary on stdout")

@@ -1,0 +1,139 @@
+"""Performance benchmarks (``vrs bench``, ``make bench``).
+
+Each benchmark is a function returning a dict of named numbers; :data:`BENCHMARKS` lists
+them in run order. Every benchmark warms up first (numba compilation or cache loading is
+not measured) and repeats its timed part, reporting the best of the repeats (the least
+disturbed by the other processes of a shared machine).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numba as nb
+import numpy as np
+
+from vehicle_roll_sim.engine import simulate, simulate_batch
+from vehicle_roll_sim.params import VehicleParameters
+from vehicle_roll_sim.scenarios import make_scenario
+from vehicle_roll_sim.series import InputSeries
+
+BENCH_SPEED_KMH = 70.0
+BENCH_DURATION = 10.0  # s
+
+
+def _bench_inputs(params: VehicleParameters) -> InputSeries:
+    """The 10 s manoeuvre of the speed benchmarks: a 30 deg, 0.5 Hz sine steer at 70 km/h."""
+    return make_scenario("sine_steer", params, speed_kmh=BENCH_SPEED_KMH,
+                         duration=BENCH_DURATION)
+
+
+def _best_of(repeats: int, run: Callable[[], float]) -> float:
+    return min(run() for _ in range(repeats))
+
+
+def bench_real_time_factor(*, repeats: int = 20) -> dict[str, float]:
+    """Simulated seconds per wall second of one run on one core, both models."""
+    params = VehicleParameters()
+    inputs = _bench_inputs(params)
+    out: dict[str, float] = {}
+    for model in ("14dof", "4dof"):
+        simulate(params, inputs, model=model)  # warm-up
+
+        def once(model: str = model) -> float:
+            started = time.perf_counter()
+            simulate(params, inputs, model=model)
+            return time.perf_counter() - started
+
+        wall = _best_of(repeats, once)
+        out[f"rtf_{model}"] = BENCH_DURATION / wall
+        out[f"wall_per_run_{model}_ms"] = wall * 1e3
+    return out
+
+
+def bench_batch(*, n_sets: int = 120, repeats: int = 5) -> dict[str, float]:
+    """10 s 14-DOF runs per second on all cores (one scenario, varied parameters)."""
+    base = VehicleParameters()
+    inputs = _bench_inputs(base)
+    rng = np.random.default_rng(0)
+    sets = [base.replace(roll_stiffness=float(k), roll_inertia=float(i))
+            for k, i in zip(rng.uniform(20000, 60000, n_sets), rng.uniform(300, 1000, n_sets))]
+    simulate_batch(sets[:4], inputs)  # warm-up
+
+    def once() -> float:
+        started = time.perf_counter()
+        result = simulate_batch(sets, inputs)
+        wall = time.perf_counter() - started
+        assert bool(result.ok.all())
+        return wall
+
+    wall = _best_of(repeats, once)
+    return {"batch_sims_per_s": n_sets / wall, "batch_threads": float(nb.get_num_threads())}
+
+
+def bench_commonroad(*, repeats: int = 3) -> dict[str, float]:
+    """The 14-DOF model against CommonRoad's multi-body model on the same manoeuvre.
+
+    CommonRoad (``commonroad-vehicle-models``, a benchmark-only dependency) is run as its
+    documentation shows: ``vehicle_dynamics_mb`` integrated with ``scipy.integrate.odeint``
+    over the output grid, with the steering rate of the same sine steer as its input. Both
+    produce outputs every 10 ms over 10 s.
+    """
+    from scipy.integrate import odeint
+    from vehiclemodels.init_mb import init_mb
+    from vehiclemodels.parameters_vehicle2 import parameters_vehicle2
+    from vehiclemodels.vehicle_dynamics_mb import vehicle_dynamics_mb
+
+    params = VehicleParameters()
+    inputs = _bench_inputs(params)
+    t = np.arange(0.0, BENCH_DURATION + 1e-9, 0.01)
+    road_wheel = np.interp(t, inputs.time, inputs.steering_wheel_angle) / params.steering_ratio
+    steer_rate = np.gradient(road_wheel, t)
+    speed = BENCH_SPEED_KMH / 3.6
+    p = parameters_vehicle2()
+    x0 = init_mb([0.0, 0.0, 0.0, speed, 0.0, 0.0, 0.0], p)
+
+    def rhs(x: list[float], time_s: float) -> list[float]:
+        k = min(int(time_s / 0.01), t.size - 1)
+        return vehicle_dynamics_mb(x, [float(steer_rate[k]), 0.0], p)  # type: ignore[no-any-return]
+
+    def once_commonroad() -> float:
+        started = time.perf_counter()
+        odeint(rhs, x0, t)
+        return time.perf_counter() - started
+
+    def once_ours() -> float:
+        started = time.perf_counter()
+        simulate(params, inputs, output_time=t)
+        return time.perf_counter() - started
+
+    simulate(params, inputs, output_time=t)
+    ours = _best_of(20, once_ours)
+    theirs = _best_of(repeats, once_commonroad)
+    return {"commonroad_mb_wall_s": theirs, "ours_14dof_wall_s": ours,
+            "ratio_vs_commonroad_mb": theirs / ours}
+
+
+BENCHMARKS: dict[str, Callable[[], dict[str, Any]]] = {
+    "real_time_factor": bench_real_time_factor,
+    "batch": bench_batch,
+    "commonroad": bench_commonroad,
+}
+
+#: Targets (issue text); ``vrs bench`` prints each number against its target.
+TARGETS: dict[str, tuple[str, float]] = {
+    "rtf_14dof": (">=", 3000.0),
+    "rtf_4dof": (">=", 30000.0),
+    "batch_sims_per_s": (">=", 600.0),
+    "ratio_vs_commonroad_mb": (">=", 100.0),
+}
+
+
+def meets(name: str, value: float) -> bool | None:
+    if name not in TARGETS or not math.isfinite(value):
+        return None
+    op, target = TARGETS[name]
+    return value >= target if op == ">=" else value <= target
