@@ -1,0 +1,123 @@
+"""``vrs import-carsim PATH --out BAG``: a CarSim run to a benchmark bag.
+
+PATH is a CarSim CSV, a ``.vs`` (with its ``.vsb``) or a run folder. The bag gets the
+inputs, the reference response and the provenance; when the run has a Parsfile, the
+vehicle parameters read from it are also written to ``BAG/vehicle.yaml`` (a ``sim_node``
+parameter file).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from vehicle_roll_sim.bag import write_benchmark_bag
+from vehicle_roll_sim.carsim import import_carsim
+from vehicle_roll_sim.carsim_par import write_vehicle_file
+
+VEHICLE_FILE_NAME = "vehicle.yaml"
+
+
+def _model_parameter_names() -> frozenset[str] | None:
+    """Names the simulator accepts (parameters outside it go to vehicle.yaml as comments)."""
+    try:
+        from vehicle_roll_sim.params import PARAMETER_NAMES
+    except ImportError:
+        return None
+    return frozenset(PARAMETER_NAMES)
+
+
+def register(subparsers: Any) -> None:
+    parser = subparsers.add_parser(
+        "import-carsim",
+        help="convert a CarSim run (CSV, .vs/.vsb or run folder) to a benchmark bag",
+        description=(
+            "Convert a CarSim run to a benchmark bag (rosbag2, MCAP) with the driver and road "
+            "inputs and the reference roll response in SI units. The vehicle parameters from "
+            "the run's Parsfile (*_echo.par, else Run_all.par) go to BAG/vehicle.yaml."
+        ),
+    )
+    parser.add_argument(
+        "path", metavar="PATH", help="CarSim CSV, .vs (with its .vsb), or run folder"
+    )
+    parser.add_argument("--out", metavar="BAG", required=True, help="bag directory to write")
+    parser.add_argument(
+        "--units",
+        metavar="FILE|SPEC",
+        help="channel units overriding the .vs and CarSim's defaults: Roll=rad,Vx=m/s, or a file "
+        "(.vs, JSON/YAML mapping, or NAME=UNIT lines)",
+    )
+    parser.add_argument(
+        "--par",
+        metavar="FILE",
+        help="Parsfile to read the vehicle from (default: found beside PATH)",
+    )
+    parser.add_argument("--no-par", action="store_true", help="do not read vehicle parameters")
+    parser.add_argument(
+        "--node-name", default="sim_node", help="node name keying vehicle.yaml (default: sim_node)"
+    )
+    parser.add_argument("--overwrite", action="store_true", help="replace BAG if it exists")
+    parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    started = time.perf_counter()
+    benchmark = import_carsim(
+        args.path,
+        units=args.units,
+        par=args.par,
+        read_parameters=not args.no_par,
+    )
+    bag = write_benchmark_bag(args.out, benchmark, overwrite=args.overwrite)
+    provenance = benchmark.metadata.get("provenance", {})
+    vehicle_file: Path | None = None
+    parameters = benchmark.metadata.get("vehicle_parameters")
+    if parameters:
+        title = " / ".join(
+            str(part) for part in (provenance.get("vehicle"), provenance.get("title")) if part
+        )
+        vehicle_file = write_vehicle_file(
+            bag / VEHICLE_FILE_NAME,
+            parameters,
+            benchmark.metadata.get("vehicle_parameter_provenance", {}),
+            node_name=args.node_name,
+            title=title or None,
+            known=_model_parameter_names(),
+        )
+    inputs = benchmark.inputs
+    summary: dict[str, Any] = {
+        "bag": str(bag),
+        "samples": int(inputs.time.size),
+        "duration_s": float(inputs.time[-1] - inputs.time[0]),
+        "channels_used": provenance.get("channels_used", {}),
+        "derived": benchmark.metadata.get("derived", []),
+        "source": provenance.get("source"),
+        "format": provenance.get("format"),
+        "title": provenance.get("title"),
+        "vehicle": provenance.get("vehicle"),
+        "par_file": provenance.get("par_file"),
+        "vehicle_file": str(vehicle_file) if vehicle_file is not None else None,
+        "vehicle_parameters": len(parameters or {}),
+        "units": {name: entry.get("unit") for name, entry in provenance.get("units", {}).items()},
+        "notes": provenance.get("notes", {}),
+        "elapsed_s": round(time.perf_counter() - started, 3),
+    }
+    if args.json:
+        sys.stdout.write(json.dumps(summary) + "\n")
+    else:
+        lines = [
+            f"wrote {summary['bag']}: {summary['samples']} samples, {summary['duration_s']:.3f} s "
+            f"from {summary['source']} ({summary['format']})",
+            "channels: " + ", ".join(f"{k}<-{v}" for k, v in summary["channels_used"].items()),
+        ]
+        if summary["derived"]:
+            lines.append("derived: " + ", ".join(summary["derived"]))
+        if vehicle_file is not None:
+            lines.append(f"vehicle: {summary['vehicle_parameters']} parameters -> {vehicle_file}")
+        sys.stdout.write("\n".join(lines) + "\n")
+    return 0
