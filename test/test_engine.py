@@ -1,0 +1,108 @@
+"""Engine: determinism, batch, resampling, divergence, lift-off, steering inputs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vehicle_roll_sim.engine import Stepper, sample_inputs, simulate, simulate_batch
+from vehicle_roll_sim.errors import ScenarioError, SimulationDiverged
+from vehicle_roll_sim.model14 import N_INPUTS
+from vehicle_roll_sim.params import VehicleParameters
+from vehicle_roll_sim.scenarios import bump_road, make_scenario
+from vehicle_roll_sim.series import InputSeries
+
+PARAMS = VehicleParameters()
+
+
+def test_runs_are_deterministic() -> None:
+    inputs = make_scenario("dlc", PARAMS)
+    first = simulate(PARAMS, inputs)
+    second = simulate(PARAMS, inputs)
+    assert np.array_equal(first.channels, second.channels)
+
+
+def test_batch_equals_single_runs_and_reports_divergence() -> None:
+    inputs = make_scenario("slc", PARAMS)
+    sets = [PARAMS, PARAMS.replace(roll_stiffness=20000.0),
+            PARAMS.replace(roll_stiffness=0.0, spring_stiffness_fl=1000.0,
+                           spring_stiffness_fr=1000.0, spring_stiffness_rl=1000.0,
+                           spring_stiffness_rr=1000.0, roll_inertia=10.0)]
+    batch = simulate_batch(sets, inputs, workers=2)
+    for n in range(2):
+        single = simulate(sets[n], inputs)
+        assert batch.ok[n]
+        assert np.array_equal(batch.channels[n], single.channels)
+    assert not batch.ok[2]
+    with pytest.raises(SimulationDiverged, match=r"t = \d+\.\d+ s .*roll_angle="):
+        simulate(sets[2], inputs)
+
+
+def test_outputs_are_resampled_at_requested_times() -> None:
+    inputs = make_scenario("dlc", PARAMS)
+    fine = simulate(PARAMS, inputs)
+    times = np.array([0.0, 0.0123, 2.5, 3.14159, 9.999])
+    coarse = simulate(PARAMS, inputs, output_time=times)
+    np.testing.assert_allclose(coarse.roll_angle, np.interp(times, fine.time, fine.roll_angle),
+                               atol=2e-5 * np.max(np.abs(fine.roll_angle)))
+    with pytest.raises(ScenarioError, match="output_time"):
+        simulate(PARAMS, inputs, output_time=[1.0, 0.5])
+
+
+def test_road_wheel_angles_override_the_steering_wheel() -> None:
+    swa = make_scenario("slc", PARAMS)
+    road = InputSeries.build(swa.time, steering_wheel_angle=0.0,
+                             road_wheel_angle_fl=swa.steering_wheel_angle / PARAMS.steering_ratio,
+                             road_wheel_angle_fr=swa.steering_wheel_angle / PARAMS.steering_ratio,
+                             target_speed=swa.target_speed)
+    a = simulate(PARAMS, swa)
+    b = simulate(PARAMS, road)
+    np.testing.assert_allclose(a.roll_angle, b.roll_angle, rtol=0, atol=1e-12)
+
+
+def test_tyre_lifts_off_with_zero_normal_force() -> None:
+    """A tall, short bump under the left wheels at speed throws them off the road."""
+    inputs = bump_road(PARAMS, mode="roll", speed_kmh=40.0, height=0.15, length=0.4,
+                       bump_time=2.0, accelerate_time=0.0, duration=4.0)
+    result = simulate(PARAMS, inputs, output_time=np.arange(0.0, 4.0, 1e-3))
+    fz = result.wheel("normal_force")
+    assert np.min(fz) == 0.0
+    assert np.all(fz >= 0.0)
+
+
+def test_drive_torque_input_bypasses_the_speed_controller() -> None:
+    t = np.linspace(0.0, 5.0, 501)
+    coasting = simulate(PARAMS, InputSeries.build(t, target_speed=20.0, drive_torque=0.0))
+    held = simulate(PARAMS, InputSeries.build(t, target_speed=20.0))
+    assert coasting.channel("longitudinal_speed")[-1] < 19.5
+    assert held.channel("longitudinal_speed")[-1] == pytest.approx(20.0, abs=0.05)
+
+
+def test_active_roll_moment_shifts_roll_by_the_roll_stiffness() -> None:
+    """A constant active moment M between body and axles on a straight run: the body rolls
+    by M / (K_s - m_s g h), K_s the suspension roll stiffness (springs k t^2 / 2 plus the
+    bars) of both axles. The axles' reactions cancel on the tyres, so the tyre stiffness
+    only enters through the small gravity share."""
+    p = PARAMS
+    t = np.linspace(0.0, 6.0, 601)
+    moment = 2000.0
+    result = simulate(p, InputSeries.build(t, target_speed=15.0),
+                      roll_moment_front=moment / 2, roll_moment_rear=moment / 2)
+    share = p.roll_stiffness_front_share
+    k_suspension = (p.spring_stiffness_fl * p.track_front**2 / 2 + p.roll_stiffness * share
+                    + p.spring_stiffness_rl * p.track_rear**2 / 2
+                    + p.roll_stiffness * (1 - share))
+    expected = moment / (k_suspension - p.sprung_mass * 9.81 * p.roll_arm)
+    assert np.mean(result.roll_angle[-50:]) == pytest.approx(expected, rel=0.05)
+
+
+def test_stepper_matches_simulate() -> None:
+    inputs = make_scenario("dlc", PARAMS, duration=4.0)
+    offline = simulate(PARAMS, inputs)
+    assert sample_inputs(inputs, 1e-3, 0).shape == (1, N_INPUTS)
+    stepper = Stepper(PARAMS, model="14dof", initial_speed=float(inputs.target_speed[0]))
+    from vehicle_roll_sim.engine import _input_columns
+
+    columns = _input_columns(inputs)
+    roll = [stepper.advance_to(float(t), columns[i])[0] for i, t in enumerate(inputs.time)]
+    np.testing.assert_allclose(roll, offline.roll_angle, rtol=0, atol=1e-12)
