@@ -17,9 +17,14 @@ export RMW_IMPLEMENTATION := rmw_fastrtps_cpp
 setup:
 	@bash scripts/setup.sh
 
+# mypy: the ROS-free core (pyproject.toml), then the typed test and build helpers.
+TYPED_HELPERS := test/ros_helpers.py test/_dds_peer.py test/conftest.py test/test_interfaces_dds.py \
+                 scripts/*.py
+
 lint: setup
 	@$(IN_ENV) ruff check .
 	@$(IN_ENV) mypy
+	@$(IN_ENV) mypy $(TYPED_HELPERS)
 
 test: lint
 	@$(IN_ENV) pytest

@@ -26,12 +26,16 @@ from typing import Any
 import pytest
 from _dds_peer import NODE_NAME, QOS, TOPICS
 from ros_helpers import (
+    DOMAIN_ID_MAX,
+    DOMAIN_ID_MIN,
     REPO_ROOT,
     NodeProcess,
     RosTestNode,
+    acquire_domain_id,
     ros_test_node,
     running_node,
     script_command,
+    start_node,
 )
 
 from vehicle_roll_sim_msgs.srv import ResetSimulation, RunScenario
@@ -372,3 +376,57 @@ def test_fix_wheel_cmake_rewrites_build_image_paths(tmp_path: Path) -> None:
 
 def test_venv_python_runs_this_test() -> None:
     assert Path(sys.prefix).resolve() == (REPO_ROOT / ".venv").resolve()
+
+
+# ----------------------------------------------------------------------- test helpers
+def test_domain_leases_are_distinct_and_released(tmp_path: Path) -> None:
+    leases = [acquire_domain_id(lock_dir=tmp_path) for _ in range(5)]
+    ids = [lease.domain_id for lease in leases]
+    assert len(set(ids)) == 5
+    assert all(DOMAIN_ID_MIN <= i <= DOMAIN_ID_MAX for i in ids)
+    for lease in leases:
+        lease.release()
+    every_id = list(range(DOMAIN_ID_MIN, DOMAIN_ID_MAX + 1))
+    again = [acquire_domain_id(lock_dir=tmp_path) for _ in every_id]
+    assert sorted(lease.domain_id for lease in again) == every_id
+    with pytest.raises(RuntimeError, match="no free ROS domain id"):
+        acquire_domain_id(timeout=0.3, lock_dir=tmp_path)
+    for lease in again:
+        lease.release()
+
+
+def test_ros_domain_id_fixture_sets_environment(ros_domain_id: int) -> None:
+    assert os.environ["ROS_DOMAIN_ID"] == str(ros_domain_id)
+    assert os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
+
+
+def test_running_node_logs_and_stops_on_sigint(ros_domain_id: int, node_log_dir: Path) -> None:
+    program = ("import os, time; print('domain', os.environ['ROS_DOMAIN_ID'], "
+               "os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'], flush=True)\n"
+               "try:\n    time.sleep(60)\nexcept KeyboardInterrupt:\n    print('bye')")
+    with running_node([sys.executable, "-c", program], name="sleeper", domain_id=ros_domain_id,
+                      log_dir=node_log_dir, ready=r"^domain \d+") as node:
+        assert node.running()
+        assert node.wait_for_log(r"^domain (\d+) (\w+)$").groups() == (
+            str(ros_domain_id), "LOCALHOST")
+    assert node.process.returncode == 0
+    assert node.log_text().splitlines()[-1] == "bye"
+    assert node.log_path == node_log_dir / "sleeper.log"
+
+
+def test_node_ignoring_sigint_fails_the_test(ros_domain_id: int, node_log_dir: Path) -> None:
+    program = ("import signal, time; signal.signal(signal.SIGINT, signal.SIG_IGN); "
+               "print('up', flush=True); time.sleep(60)")
+    node = start_node([sys.executable, "-c", program], name="stubborn",
+                      domain_id=ros_domain_id, log_dir=node_log_dir)
+    node.wait_for_log("^up$", timeout=10.0)
+    with pytest.raises(pytest.fail.Exception, match="did not exit within 0.5 s of SIGINT"):
+        node.stop(timeout=0.5)
+    assert not node.running()
+
+
+def test_node_exiting_early_fails_readiness(ros_domain_id: int, node_log_dir: Path) -> None:
+    with pytest.raises(pytest.fail.Exception, match="exited with code 3 while waiting"), \
+            running_node([sys.executable, "-c", "raise SystemExit(3)"], domain_id=ros_domain_id,
+                         log_dir=node_log_dir, ready="never printed"):
+        pass
