@@ -31,7 +31,8 @@ test: lint
 
 bench: setup
 	@mkdir -p results
-	@$(IN_ENV) vrs bench --json > results/bench.json.tmp && mv results/bench.json.tmp results/bench.json
+	@$(IN_ENV) vrs bench --json > results/bench.json.tmp || { rm -f results/bench.json.tmp; exit 1; }
+	@mv results/bench.json.tmp results/bench.json
 	@cat results/bench.json
 
 lock: setup

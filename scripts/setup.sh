@@ -30,6 +30,10 @@ TOOLS_LOG=.tools-setup.log
 VENV_LOG=.venv-setup.log
 BUILD_LOG=.build-setup.log
 
+# Tools are looked up outside the venv (env.sh may have put it first on PATH).
+PATH=$(printf '%s' "$PATH" | tr ':' '\n' | grep -vxF "$VENV/bin" | paste -sd: -)
+export PATH
+
 fail() {
     echo "make setup: failed: $*" >&2
     exit 1
