@@ -60,7 +60,8 @@ def bench_batch(*, n_sets: int = 120, repeats: int = 5) -> dict[str, float]:
     inputs = _bench_inputs(base)
     rng = np.random.default_rng(0)
     sets = [base.replace(roll_stiffness=float(k), roll_inertia=float(i))
-            for k, i in zip(rng.uniform(20000, 60000, n_sets), rng.uniform(300, 1000, n_sets))]
+            for k, i in zip(rng.uniform(20000, 60000, n_sets), rng.uniform(300, 1000, n_sets),
+                            strict=True)]
     simulate_batch(sets[:4], inputs)  # warm-up
 
     def once() -> float:
@@ -98,7 +99,7 @@ def bench_commonroad(*, repeats: int = 3) -> dict[str, float]:
 
     def rhs(x: list[float], time_s: float) -> list[float]:
         k = min(int(time_s / 0.01), t.size - 1)
-        return vehicle_dynamics_mb(x, [float(steer_rate[k]), 0.0], p)  # type: ignore[no-any-return]
+        return vehicle_dynamics_mb(x, [float(steer_rate[k]), 0.0], p)
 
     def once_commonroad() -> float:
         started = time.perf_counter()

@@ -190,7 +190,7 @@ class SimulationResult:
 
 
 def _diverged(model: str, code: int, step: int, dt: float, state: np.ndarray) -> SimulationDiverged:
-    shown = ", ".join(f"{name}={value:.6g}" for name, value in zip(STATE_NAMES, state))
+    shown = ", ".join(f"{name}={value:.6g}" for name, value in zip(STATE_NAMES, state, strict=True))
     return SimulationDiverged(
         f"{model} run stopped at t = {step * dt:.4f} s (step {step}): "
         f"{_STATUS_TEXT.get(code, f'status {code}')}; state: {shown}"
@@ -283,7 +283,7 @@ def simulate_batch(
     statuses = np.zeros((len(params), 2), dtype=np.int64)
     previous = nb.get_num_threads()
     if workers is not None:
-        nb.set_num_threads(max(1, min(int(workers), nb.config.NUMBA_NUM_THREADS)))
+        nb.set_num_threads(max(1, min(int(workers), nb.config.NUMBA_NUM_THREADS)))  # type: ignore[attr-defined]
     started = _time.perf_counter()
     try:
         kernel.run_batch(code, kcs, xs, rows, dt, out_time, outs, statuses)

@@ -28,8 +28,6 @@ axle cornering stiffnesses C_f, C_r are those of the Magic Formula tyres at stat
 
 from __future__ import annotations
 
-import math
-
 import numba as nb
 import numpy as np
 
