@@ -63,3 +63,43 @@ def test_bad_arguments_exit_2_with_one_line(args: list[str], message: str) -> No
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], result.stderr
+
+
+def test_bag_output_reads_back_with_rosbags_and_mcap(tmp_path: Path,
+                                                      capsys: pytest.CaptureFixture[str]) -> None:
+    from mcap_ros2.reader import read_ros2_messages
+    from rosbags.highlevel import AnyReader
+
+    out = tmp_path / "run"
+    assert main(["simulate", "--scenario", "roll_bump", "--model", "4dof", "--duration", "6",
+                 "--out", str(out), "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    with AnyReader([out]) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        roll = [reader.deserialize(raw, c.msgtype).roll_angle
+                for c, _, raw in reader.messages() if c.topic == "/roll_state"]
+    assert counts == {"/driver_input": 1201, "/road_input": 1201, "/roll_state": 1201,
+                      "/wheel_states": 1201}
+    assert max(abs(r) for r in roll) == pytest.approx(info["peak_roll_deg"] / 57.29577951308232,
+                                                      rel=1e-9)
+    mcap = next(out.glob("*.mcap"))
+    wheels = [m.ros_msg for m in read_ros2_messages(str(mcap), topics=["/wheel_states"])]
+    assert len(wheels) == 1201 and len(wheels[0].normal_force) == 4
+
+
+def test_inputs_from_a_bundled_bag_reproduce_its_reference(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["simulate", "--inputs", str(ROOT / "bags" / "dlc_70kmh"), "--vehicle",
+                 str(ROOT / "config" / "paper_table3.yaml"), "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    from vehicle_roll_sim.bag import read_benchmark_bag
+
+    reference = read_benchmark_bag(ROOT / "bags" / "dlc_70kmh").reference
+    peak = max(abs(reference.roll_angle))
+    assert info["peak_roll_deg"] == pytest.approx(peak * 57.29577951308232, rel=1e-9)
+
+
+def test_missing_inputs_bag_exits_2(tmp_path: Path) -> None:
+    result = _vrs("simulate", "--inputs", str(tmp_path / "nothing"))
+    assert result.returncode == 2
+    assert len(result.stderr.strip().splitlines()) == 1 and "nothing" in result.stderr
