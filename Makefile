@@ -1,4 +1,4 @@
-# vehicle_roll_sim: make setup | make test | make lint | make bench | make lock | make clean
+# vehicle_roll_sim: make setup | make test | make demo | make lint | make bench | make lock | make clean
 # `make setup` is idempotent and takes seconds when nothing changed; every other target
 # depends on it. Commands run in the project environment (env.sh) via scripts/in-env.
 
@@ -12,7 +12,7 @@ IN_ENV := $(CURDIR)/scripts/in-env
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export RMW_IMPLEMENTATION := rmw_fastrtps_cpp
 
-.PHONY: setup lint test bench lock clean
+.PHONY: setup lint test bench demo lock clean
 
 setup:
 	@bash scripts/setup.sh
@@ -34,6 +34,11 @@ bench: setup
 	@$(IN_ENV) vrs bench --json > results/bench.json.tmp || { rm -f results/bench.json.tmp; exit 1; }
 	@mv results/bench.json.tmp results/bench.json
 	@cat results/bench.json
+
+# The models through the paper's two tests: CSVs and roll plots in results/.
+demo: setup
+	@mkdir -p results
+	@$(IN_ENV) python -m vehicle_roll_sim.demo_models --out results
 
 lock: setup
 	@bash scripts/setup.sh lock
