@@ -15,7 +15,7 @@ import time as _time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 import yaml
@@ -41,9 +41,11 @@ from vehicle_roll_sim.carsim.units import (
     known_units_text,
     parse_unit,
 )
-from vehicle_roll_sim.carsim_par import CarsimVehicle, find_par_file, read_vehicle_parameters
 from vehicle_roll_sim.errors import CarsimError, ScenarioError
 from vehicle_roll_sim.series import InputSeries, RollSeries
+
+if TYPE_CHECKING:
+    from vehicle_roll_sim.carsim_par import CarsimVehicle
 
 # CarSim's default output units (as its .vs files show them), used for a CSV without a
 # .vs. Zgnd_* are in m, not mm, in every CarSim export seen; AAx is in rad/s2.
@@ -187,6 +189,9 @@ def locate_run_files(path: Path | str, *, par: Path | str | None = None) -> RunF
         if not par_path.is_file():
             raise CarsimError(f"{par_path}: no such Parsfile")
     else:
+        # imported here: carsim_par imports the units of this package
+        from vehicle_roll_sim.carsim_par import find_par_file
+
         par_path = find_par_file(folder, stem=data.stem)
     return RunFiles(data, kind, vs, par_path)
 
@@ -285,6 +290,8 @@ def import_carsim(
     benchmark = _build(table, converter, files, vs)
     vehicle: CarsimVehicle | None = None
     if read_parameters and files.par is not None:
+        from vehicle_roll_sim.carsim_par import read_vehicle_parameters
+
         vehicle = read_vehicle_parameters(files.par)
     metadata = dict(benchmark.metadata)
     provenance = dict(metadata["provenance"])
@@ -361,8 +368,8 @@ class _Converter:
             ) from err
         if unit.dimension != dimension:
             raise CarsimError(
-                f"{where}: channel {name}: unit {unit_text!r} is not a {kind} unit; known {kind} "
-                f"units: {known_units_text(dimension)}"
+                f"{where}: channel {name}: unit {unit_text!r} is a unit of {unit.dimension_name}, "
+                f"not of {kind}; known {kind} units: {known_units_text(dimension)}"
             )
         self.used[name] = {"unit": unit_text, "from": source, "factor": unit.factor}
         return np.asarray(self.table.columns[name], dtype=np.float64) * unit.factor
