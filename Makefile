@@ -30,6 +30,7 @@ test: lint
 	@$(IN_ENV) pytest
 
 bench: setup
+	@$(VENV_PY) -c 'import vehiclemodels' 2>/dev/null || $(VENV_PY) -m pip install --quiet --disable-pip-version-check -r requirements-bench.txt -c requirements-lock.txt
 	@mkdir -p results
 	@$(IN_ENV) vrs bench --json > results/bench.json.tmp || { rm -f results/bench.json.tmp; exit 1; }
 	@mv results/bench.json.tmp results/bench.json
