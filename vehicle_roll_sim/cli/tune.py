@@ -1,0 +1,95 @@
+"""``vrs tune``: tune the vehicle parameters against the benchmarks with NSGA-II."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from vehicle_roll_sim.errors import TuningConfigError
+from vehicle_roll_sim.tuning.config import load_tuning_config
+from vehicle_roll_sim.tuning.evaluators import InProcessEvaluator
+from vehicle_roll_sim.tuning.objectives import OBJECTIVE_KINDS
+from vehicle_roll_sim.tuning.results import write_results
+from vehicle_roll_sim.tuning.runner import GenerationRecord, run_tuning
+
+
+def register(subparsers: Any) -> None:
+    parser = subparsers.add_parser(
+        "tune", help="tune vehicle parameters against benchmark bags (NSGA-II)",
+        description="Tune the design variables of a tuning config against the handling "
+                    "(f1) and ride (f2) benchmarks with NSGA-II, and write the Pareto front, "
+                    "the selected solution (a sim_node parameter file), the history, plots "
+                    "and a checkpoint to --out.")
+    parser.add_argument("--config", type=Path, required=True, metavar="FILE",
+                        help="tuning config (YAML), e.g. config/tuning_paper.yaml")
+    parser.add_argument("--handling", type=Path, metavar="BAG",
+                        help="handling benchmark bag (overrides the config)")
+    parser.add_argument("--ride", type=Path, metavar="BAG",
+                        help="ride benchmark bag (overrides the config)")
+    parser.add_argument("--generations", type=int, metavar="N", help="override nsga2")
+    parser.add_argument("--population", type=int, metavar="N", help="override nsga2")
+    parser.add_argument("--seed", type=int, metavar="S", help="override nsga2")
+    parser.add_argument("--workers", type=int, metavar="N",
+                        help="cores for simulation (default: all)")
+    parser.add_argument("--objective", choices=OBJECTIVE_KINDS,
+                        help="rmse: RMS of the difference; paper: eqs 16-20")
+    parser.add_argument("--out", type=Path, required=True, metavar="DIR",
+                        help="result directory")
+    parser.add_argument("--resume", action="store_true",
+                        help="continue the interrupted run whose checkpoint is in --out")
+    parser.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
+    parser.set_defaults(func=run)
+
+
+def _format_eta(seconds: float | None) -> str:
+    if seconds is None or not math.isfinite(seconds):
+        return "?"
+    if seconds >= 3600:
+        return f"{seconds / 3600:.1f} h"
+    if seconds >= 60:
+        return f"{seconds / 60:.1f} min"
+    return f"{seconds:.0f} s"
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.workers is not None and args.workers < 1:
+        raise TuningConfigError(f"--workers must be at least 1, got {args.workers}")
+    if args.out.exists() and not args.out.is_dir():
+        raise TuningConfigError(f"--out {args.out} exists and is not a directory")
+    config = load_tuning_config(
+        args.config, handling=args.handling, ride=args.ride, objective=args.objective,
+        generations=args.generations, population=args.population, seed=args.seed,
+        workers=args.workers)
+    setup, settings = config.setup, config.settings
+    evaluator = InProcessEvaluator(setup, workers=config.workers)
+    total = settings.generations
+
+    def progress(record: GenerationRecord, eta: float | None) -> None:
+        sys.stderr.write(
+            f"vrs tune: generation {record.generation}/{total}  evaluations "
+            f"{record.evaluations}  best f1 {record.best_f1:.4g}  best f2 "
+            f"{record.best_f2:.4g}  hypervolume {record.hypervolume:.4f}  "
+            f"ETA {_format_eta(eta)}\n")
+        sys.stderr.flush()
+
+    sys.stderr.write(
+        f"vrs tune: {setup.n_var} variables, population {settings.population}, "
+        f"{total} generations, objective {setup.objective.kind}, model {setup.model}, "
+        f"{evaluator.name}; results in {args.out}\n")
+    args.out.mkdir(parents=True, exist_ok=True)
+    result = run_tuning(setup, evaluator, settings, out_dir=args.out, resume=args.resume,
+                        progress=progress)
+    summary = write_results(args.out, result, benchmark_sources=config.benchmark_sources,
+                            config_source=str(args.config))
+    sys.stderr.write(
+        f"vrs tune: done: {result.generations} generations, {result.evaluations} designs, "
+        f"{len(result.pareto_objectives)} non-dominated; selected f1 "
+        f"{summary['f1_selected']:.4g} f2 {summary['f2_selected']:.4g} rad; "
+        f"{args.out / 'selected.yaml'}\n")
+    if args.json:
+        sys.stdout.write(json.dumps(summary) + "\n")
+    return 0

@@ -1,0 +1,1 @@
+"""Parameter tuning with NSGA-II (the paper's Section 4)."""

@@ -1,0 +1,41 @@
+"""Performance benchmark of the tuner: the paper-scale run, in process."""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from typing import Any
+
+from vehicle_roll_sim.tuning.evaluators import InProcessEvaluator
+from vehicle_roll_sim.tuning.runner import NsgaSettings, run_tuning
+from vehicle_roll_sim.tuning.twin import twin_setup
+
+
+def paper_scale_benchmark(*, workers: int | None = None, generations: int | None = None,
+                          checkpoint: bool = True) -> dict[str, Any]:
+    """Time the paper-scale tuning run: Table 2 settings (500 generations x population 30),
+    both tests (DLC 70 km/h and roll bump 20 km/h, 10 s each, 14-DOF at its default step) on
+    twin benchmarks generated in memory from Table 3, starting from Table 1; about 15,000
+    designs = 30,000 simulations. Checkpoints go to a temporary directory, as in a real run.
+
+    Returns ``paper_scale_tune_s`` (wall time of the tuning run, benchmark generation and
+    compilation excluded), ``evaluations`` (designs), ``simulations``, ``generations``,
+    ``simulations_per_s`` and ``hypervolume``.
+    """
+    setup = twin_setup()
+    settings = NsgaSettings() if generations is None else NsgaSettings(generations=generations)
+    evaluator = InProcessEvaluator(setup, workers=workers)
+    evaluator.evaluate(setup.initial[None, :])  # compile and warm up outside the timing
+    evaluator.simulations = 0
+    with tempfile.TemporaryDirectory(prefix="vrs-tune-bench-") as tmp:
+        started = time.perf_counter()
+        run = run_tuning(setup, evaluator, settings, out_dir=tmp if checkpoint else None)
+        elapsed = time.perf_counter() - started
+    return {
+        "paper_scale_tune_s": round(elapsed, 3),
+        "evaluations": run.evaluations,
+        "simulations": evaluator.simulations,
+        "generations": run.generations,
+        "simulations_per_s": round(evaluator.simulations / elapsed, 1),
+        "hypervolume": run.hypervolume,
+    }

@@ -1,0 +1,81 @@
+"""Evaluators: design vectors in, objectives out.
+
+The optimiser knows designs only through an :class:`Evaluator`. :class:`InProcessEvaluator`
+simulates both tests with :func:`~vehicle_roll_sim.engine.simulate_batch` on all cores; the
+ROS tuner node provides another one that calls sim nodes' ``~/reset`` and
+``~/run_scenario`` services. Both use the same :class:`~.design.TuningSetup` to turn design
+vectors into parameters and roll series into objectives, so they score a design alike.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from vehicle_roll_sim.engine import simulate_batch
+from vehicle_roll_sim.params import VehicleParameters
+from vehicle_roll_sim.tuning.design import BenchmarkCase, TuningSetup
+from vehicle_roll_sim.tuning.objectives import DIVERGED_OBJECTIVE
+
+
+@runtime_checkable
+class Evaluator(Protocol):
+    """Scores design vectors.
+
+    ``evaluate(designs)`` takes an array (n, n_var) of design vectors (columns in the order
+    of ``TuningSetup.variables``) and returns the objectives (n, 2): f1 (handling), f2
+    (ride). It must be deterministic for deterministic tuning runs, and it returns
+    :data:`~.objectives.DIVERGED_OBJECTIVE` for a design whose run failed rather than
+    raising. ``name`` says what it is (shown in logs and the result summary).
+    """
+
+    name: str
+
+    def evaluate(self, designs: np.ndarray) -> np.ndarray: ...
+
+
+class InProcessEvaluator:
+    """Simulates every design of a call in one batch per test, on ``workers`` cores."""
+
+    def __init__(self, setup: TuningSetup, *, workers: int | None = None) -> None:
+        if workers is not None and (isinstance(workers, bool) or int(workers) < 1):
+            raise ValueError(f"workers must be a positive integer, got {workers!r}")
+        self.setup = setup
+        self.workers = None if workers is None else int(workers)
+        self.name = "in-process" + ("" if workers is None else f" ({self.workers} workers)")
+        self.simulations = 0
+        self.simulation_time_s = 0.0
+
+    def _simulate(self, case: BenchmarkCase, params: list[VehicleParameters]
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        batch = simulate_batch(params, case.inputs, model=self.setup.model, dt=self.setup.dt,
+                               output_time=case.output_time, initial_speed=case.initial_speed,
+                               workers=self.workers)
+        self.simulations += len(params)
+        return batch.roll_angle(), batch.roll_rate(), batch.ok
+
+    def evaluate(self, designs: np.ndarray) -> np.ndarray:
+        designs = np.atleast_2d(np.asarray(designs, dtype=np.float64))
+        if designs.shape[1] != self.setup.n_var:
+            raise ValueError(f"designs have {designs.shape[1]} columns, expected "
+                             f"{self.setup.n_var} (the design variables)")
+        objectives = np.full((designs.shape[0], 2), DIVERGED_OBJECTIVE)
+        sets = self.setup.parameter_sets(designs)
+        valid = [i for i, p in enumerate(sets) if p is not None]
+        if not valid:
+            return objectives
+        params = [p for p in sets if p is not None]
+        started = time.perf_counter()
+        angle_h, rate_h, ok_h = self._simulate(self.setup.handling, params)
+        angle_r, rate_r, ok_r = self._simulate(self.setup.ride, params)
+        self.simulation_time_s += time.perf_counter() - started
+        # a diverged run has NaN outputs from its failure on; make the whole row NaN so the
+        # objective is the penalty even if the failure came after the last output time
+        angle_h[~ok_h] = np.nan
+        angle_r[~ok_r] = np.nan
+        weighted = self.setup.objective.roll_rate_weight > 0.0
+        objectives[valid] = self.setup.objectives_from_batch(
+            angle_h, angle_r, rate_h if weighted else None, rate_r if weighted else None)
+        return objectives
