@@ -173,7 +173,7 @@ def _clear_target(path: Path, *, overwrite: bool) -> None:
     if not path.exists() and not path.is_symlink():
         return
     if not overwrite:
-        raise BagError(f"{path}: exists already (use overwrite to replace it)")
+        raise BagError(f"{path}: exists already (overwrite=True / --overwrite replaces it)")
     if path.is_dir() and not path.is_symlink():
         contents = list(path.iterdir())
         looks_like_bag = (path / "metadata.yaml").is_file() or not contents
@@ -210,7 +210,7 @@ def write_messages(
         raise BagError(f"{path}: unknown message type(s) {', '.join(unknown)}")
     custom = {str(k): v if isinstance(v, str) else _to_json(v) for k, v in (metadata or {}).items()}
     if not overwrite and (path.exists() or path.is_symlink()):
-        raise BagError(f"{path}: exists already (use overwrite to replace it)")
+        raise BagError(f"{path}: exists already (overwrite=True / --overwrite replaces it)")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         staging = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))

@@ -18,6 +18,7 @@ from typing import Any
 from vehicle_roll_sim.bag import write_benchmark_bag
 from vehicle_roll_sim.carsim import import_carsim
 from vehicle_roll_sim.carsim_par import write_vehicle_file
+from vehicle_roll_sim.errors import BagError
 
 VEHICLE_FILE_NAME = "vehicle.yaml"
 
@@ -67,13 +68,16 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     started = time.perf_counter()
+    out = Path(args.out)
+    if (out.exists() or out.is_symlink()) and not args.overwrite:
+        raise BagError(f"{out}: exists already (--overwrite replaces it)")
     benchmark = import_carsim(
         args.path,
         units=args.units,
         par=args.par,
         read_parameters=not args.no_par,
     )
-    bag = write_benchmark_bag(args.out, benchmark, overwrite=args.overwrite)
+    bag = write_benchmark_bag(out, benchmark, overwrite=args.overwrite)
     provenance = benchmark.metadata.get("provenance", {})
     vehicle_file: Path | None = None
     parameters = benchmark.metadata.get("vehicle_parameters")
