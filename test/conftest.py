@@ -26,6 +26,13 @@ settings.register_profile("vrs", deadline=None, print_blob=True)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "vrs"))
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _ros_log_dir(tmp_path_factory: pytest.TempPathFactory) -> None:
+    """rcl's log files of in-test nodes go to pytest's temporary directory, not ~/.ros."""
+    if "ROS_LOG_DIR" not in os.environ:
+        os.environ["ROS_LOG_DIR"] = str(tmp_path_factory.mktemp("ros-log"))
+
+
 @pytest.fixture
 def ros_domain_id(monkeypatch: pytest.MonkeyPatch) -> Iterator[int]:
     with acquire_domain_id() as lease:

@@ -242,10 +242,12 @@ def start_node(command: Sequence[str], *, domain_id: int, log_dir: Path,
     name = name or _default_name(command)
     log_dir.mkdir(parents=True, exist_ok=True)
     log_path = log_dir / f"{name}.log"
+    environment = ros_environment(domain_id, env)
+    environment.setdefault("ROS_LOG_DIR", str(log_dir / "ros-log"))  # not ~/.ros/log
     with open(log_path, "wb") as log:
         process = subprocess.Popen(
             list(command), stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
-            env=ros_environment(domain_id, env), cwd=cwd or REPO_ROOT,
+            env=environment, cwd=cwd or REPO_ROOT,
             start_new_session=True,
         )
     return NodeProcess(name, list(command), process, log_path)
