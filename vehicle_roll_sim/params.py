@@ -83,10 +83,10 @@ class VehicleParameters:
     sprung_mass: float = _p(1100.0, "kg", "sprung (body) mass", 50.0, 20000.0,
                             carsim="M_SU", source=_ASSUMED)
     unsprung_mass_front: float = _p(40.0, "kg", "unsprung mass of one front corner",
-                                    1.0, 500.0, carsim="M_US_IND(1,*) + M_US_STR(1,*)",
+                                    1.0, 500.0, carsim="M_US(1) / 2 (incl. M_TIRE)",
                                     source=_ASSUMED)
     unsprung_mass_rear: float = _p(35.0, "kg", "unsprung mass of one rear corner",
-                                   1.0, 500.0, carsim="M_US_IND(2,*) + M_US_STR(2,*)",
+                                   1.0, 500.0, carsim="M_US(2) / 2 (incl. M_TIRE)",
                                    source=_ASSUMED)
     roll_inertia: float = _p(700.0, "kg m^2", "roll moment of inertia of the sprung mass "
                              "about its roll axis (paper I_r)", 10.0, 100000.0,
