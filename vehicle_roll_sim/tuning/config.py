@@ -158,11 +158,18 @@ def load_benchmark_bag(path: Path, name: str) -> Any:
     try:
         return read_benchmark_bag(path)
     except BagError as err:
-        text = str(err)
-        raise TuningConfigError(text if str(path) in text or path.name in text
+        text = _one_line(str(err))
+        raise TuningConfigError(f"{name} benchmark: {text}" if str(path) in text
                                 else f"{name} benchmark bag {path}: {text}") from err
     except (OSError, ValueError, KeyError, TypeError) as err:
-        raise TuningConfigError(f"{name} benchmark bag {path} is unreadable: {err}") from err
+        raise TuningConfigError(f"{name} benchmark bag {path} is unreadable: "
+                                f"{_one_line(str(err))}") from err
+
+
+def _one_line(text: str) -> str:
+    """The first line of a message (parsers add multi-line context)."""
+    lines = [line.strip() for line in text.splitlines() if line.strip()]
+    return lines[0] if lines else text
 
 
 def _float_or_none(value: Any, where: str) -> float | None:
