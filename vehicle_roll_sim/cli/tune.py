@@ -7,14 +7,13 @@ import json
 import math
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from vehicle_roll_sim.errors import TuningConfigError
-from vehicle_roll_sim.tuning.config import load_tuning_config
-from vehicle_roll_sim.tuning.evaluators import InProcessEvaluator
 from vehicle_roll_sim.tuning.objectives import OBJECTIVE_KINDS
-from vehicle_roll_sim.tuning.results import write_results
-from vehicle_roll_sim.tuning.runner import GenerationRecord, run_tuning
+
+if TYPE_CHECKING:
+    from vehicle_roll_sim.tuning.runner import GenerationRecord
 
 
 def register(subparsers: Any) -> None:
@@ -56,6 +55,12 @@ def _format_eta(seconds: float | None) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    # imported here: pymoo and matplotlib load only when tuning actually runs
+    from vehicle_roll_sim.tuning.config import load_tuning_config
+    from vehicle_roll_sim.tuning.evaluators import InProcessEvaluator
+    from vehicle_roll_sim.tuning.results import write_results
+    from vehicle_roll_sim.tuning.runner import run_tuning
+
     if args.workers is not None and args.workers < 1:
         raise TuningConfigError(f"--workers must be at least 1, got {args.workers}")
     if args.out.exists() and not args.out.is_dir():

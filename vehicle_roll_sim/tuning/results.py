@@ -26,7 +26,6 @@ from vehicle_roll_sim.engine import simulate
 from vehicle_roll_sim.errors import SimulationDiverged
 from vehicle_roll_sim.params import VehicleParameters, write_parameter_file
 from vehicle_roll_sim.tuning.design import BenchmarkCase, TuningSetup
-from vehicle_roll_sim.tuning.plots import plot_overlay, plot_pareto
 from vehicle_roll_sim.tuning.runner import GenerationRecord, TuningRun
 
 PARETO_NAME = "pareto.csv"
@@ -129,6 +128,8 @@ def _simulated_curve(setup: TuningSetup, case: BenchmarkCase, params: VehiclePar
 
 def write_plots(out_dir: Path, run: TuningRun) -> list[Path]:
     """pareto.png and the two overlays (simulating the initial and the selected design)."""
+    from vehicle_roll_sim.tuning.plots import plot_overlay, plot_pareto  # matplotlib: lazy
+
     setup = run.setup
     paths = [plot_pareto(out_dir / PARETO_PLOT_NAME, run.pareto_objectives,
                          selected_index=run.selected_index, initial=run.initial_objectives,
