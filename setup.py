@@ -41,8 +41,10 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            # ROS node executables are added here as the nodes land, e.g.
-            # "sim_node = vehicle_roll_sim.nodes.sim_node:main",
+            "sim_node = vehicle_roll_sim.nodes.sim_node:main",
+            "benchmark_player_node = vehicle_roll_sim.nodes.benchmark_player_node:main",
+            "arb_controller_node = vehicle_roll_sim.nodes.arb_controller_node:main",
+            "recorder_node = vehicle_roll_sim.nodes.recorder:main",
             "vrs = vehicle_roll_sim.cli:main",
         ],
     },

@@ -1,0 +1,312 @@
+"""benchmark_player_node: plays a benchmark bag into the simulator.
+
+Reads a rosbag2 directory or a bare ``.mcap`` (``vehicle_roll_sim.bag``) and publishes,
+on relative topics (so a namespace moves them with the sim):
+
+* ``road_input`` (RoadInput) and ``driver_input`` (DriverInput): the bag's
+  ``/benchmark/road_input`` and ``/benchmark/driver_input``, in that order for each
+  sample (the lockstep protocol of sim_node);
+* ``benchmark/roll_state`` (RollState): the bag's reference ``/benchmark/roll_state``;
+* ``/clock`` (rosgraph_msgs/Clock) with each sample's stamp when ``publish_clock`` is true.
+
+Every header stamp is the recorded one. Parameters:
+
+* ``bag`` (string): the bag to play (required);
+* ``rate`` (double, >= 0): playback speed factor; 1 = recorded timing. 0 = lockstep, as
+  fast as the simulator keeps up: after publishing sample i the player waits until the
+  simulator's ``roll_state`` with stamp t_i has arrived (at most ``lockstep_timeout`` s,
+  then it warns and goes on). With no ``roll_state`` publisher it plays as fast as it can;
+* ``loop`` (bool): start again at the end; ``start_offset`` (double, s): skip the samples
+  before first stamp + start_offset;
+* ``publish_clock`` (bool);
+* ``wait_for_subscribers`` (double, s): before playing, wait (at most this long) until
+  ``driver_input`` has a subscriber;
+* ``lockstep_timeout`` (double, s): see ``rate``;
+* ``lockstep_window`` (integer >= 1): in lockstep, how many samples may be ahead of the
+  last ``roll_state`` received (1 = wait for each sample's answer before sending the
+  next; larger values overlap the transport of consecutive samples, which the simulator
+  still processes in stamp order).
+
+Service ``~/restart`` (std_srvs/Trigger): start the playback again from the beginning.
+The node logs ``playback done: ...`` at the end of each pass and stays up (for a
+restart) until it is stopped.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.publisher import Publisher
+from rclpy.qos import QoSProfile
+from rosgraph_msgs.msg import Clock as ClockMsg
+from std_srvs.srv import Trigger
+
+from vehicle_roll_sim import bag as bagio
+from vehicle_roll_sim.errors import BagError
+from vehicle_roll_sim.nodes import parameters as prm
+from vehicle_roll_sim.nodes.conversions import ns_to_stamp, stamp_to_ns
+from vehicle_roll_sim.nodes.sim_node import INPUT_QOS
+from vehicle_roll_sim_msgs.msg import DriverInput, RoadInput, RollState
+
+NODE_NAME = "benchmark_player_node"
+SETTLE_S = 0.5  # after the subscribers appear, so that their graph sees us as well
+
+
+@dataclass
+class Sample:
+    """Everything published at one recorded stamp, in publishing order."""
+
+    stamp_ns: int
+    messages: list[tuple[str, Any]] = field(default_factory=list)
+    has_driver: bool = False
+
+
+def _header(ros_msg: Any, decoded: Any) -> None:
+    ros_msg.header.stamp = ns_to_stamp(bagio.stamp_of(decoded))
+    ros_msg.header.frame_id = str(decoded.header.frame_id)
+
+
+def _convert(topic: str, decoded: Any) -> tuple[str, Any]:
+    if topic == bagio.DRIVER_INPUT_TOPIC:
+        msg: Any = DriverInput()
+        for name in ("steering_wheel_angle", "road_wheel_angle_fl", "road_wheel_angle_fr",
+                     "target_speed", "drive_torque"):
+            setattr(msg, name, float(getattr(decoded, name)))
+        key = "driver_input"
+    elif topic == bagio.ROAD_INPUT_TOPIC:
+        msg = RoadInput()
+        msg.height = [float(h) for h in decoded.height]
+        key = "road_input"
+    else:
+        msg = RollState()
+        for name in bagio.ROLL_FIELDS:
+            setattr(msg, name, float(getattr(decoded, name)))
+        key = "benchmark/roll_state"
+    _header(msg, decoded)
+    return key, msg
+
+
+_ORDER = {"road_input": 0, "driver_input": 1, "benchmark/roll_state": 2}
+
+
+def load_samples(path: str | Path) -> list[Sample]:
+    """The bag's messages grouped by header stamp, road before driver before reference."""
+    present = bagio.bag_topics(path)
+    if bagio.DRIVER_INPUT_TOPIC not in present:
+        raise BagError(f"{path}: no {bagio.DRIVER_INPUT_TOPIC} topic; topics present: "
+                       + (", ".join(sorted(present)) or "none"))
+    topics = [t for t in bagio.BENCHMARK_TOPICS if t in present]
+    by_stamp: dict[int, Sample] = {}
+    for topic, _log_time, decoded in bagio.iter_messages(path, topics):
+        key, msg = _convert(topic, decoded)
+        stamp = stamp_to_ns(msg.header.stamp)
+        sample = by_stamp.setdefault(stamp, Sample(stamp))
+        sample.messages.append((key, msg))
+        sample.has_driver = sample.has_driver or key == "driver_input"
+    samples = [by_stamp[s] for s in sorted(by_stamp)]
+    for sample in samples:
+        sample.messages.sort(key=lambda item: _ORDER[item[0]])
+    return samples
+
+
+class BenchmarkPlayer(Node):
+    """Plays a benchmark bag; see the module docstring."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(NODE_NAME, **kwargs)
+        self.declare_parameter("bag", "", prm.string_descriptor(
+            "benchmark bag to play: rosbag2 directory or .mcap file", read_only=True))
+        self.declare_parameter("rate", 1.0, prm.double_descriptor(
+            "playback speed factor; 0 = lockstep, as fast as the simulator answers",
+            0.0, 1000.0))
+        self.declare_parameter("loop", False, prm.bool_descriptor("play again at the end"))
+        self.declare_parameter("start_offset", 0.0, prm.double_descriptor(
+            "skip the first start_offset seconds of the bag [s]", 0.0, 1.0e6))
+        self.declare_parameter("publish_clock", False, prm.bool_descriptor(
+            "publish /clock with each sample's stamp", read_only=True))
+        self.declare_parameter("wait_for_subscribers", 10.0, prm.double_descriptor(
+            "wait at most this long for a driver_input subscriber before playing [s]",
+            0.0, 3600.0))
+        self.declare_parameter("lockstep_timeout", 5.0, prm.double_descriptor(
+            "rate 0: wait at most this long for the simulator's roll_state [s]",
+            0.01, 3600.0))
+        self.declare_parameter("lockstep_window", 1, prm.integer_descriptor(
+            "rate 0: samples that may be ahead of the last roll_state received", 1, 500))
+
+        path = str(self.get_parameter("bag").value)
+        if not path:
+            raise BagError("parameter 'bag' is empty: give the benchmark bag to play "
+                           "(--ros-args -p bag:=PATH)")
+        self._samples = load_samples(path)
+        self._bag = path
+        publish_clock = bool(self.get_parameter("publish_clock").value)
+        self._pubs: dict[str, Publisher] = {
+            "road_input": self.create_publisher(RoadInput, "road_input", INPUT_QOS),
+            "driver_input": self.create_publisher(DriverInput, "driver_input", INPUT_QOS),
+            "benchmark/roll_state": self.create_publisher(RollState, "benchmark/roll_state",
+                                                          INPUT_QOS),
+        }
+        self._clock_pub = (self.create_publisher(ClockMsg, "/clock", QoSProfile(depth=10))
+                           if publish_clock else None)
+        self._acked_ns = -1
+        self._ack = threading.Condition()
+        self.create_subscription(RollState, "roll_state", self._on_roll_state,
+                                 QoSProfile(depth=100))
+        self.create_service(Trigger, "~/restart", self._on_restart)
+        self._stop = threading.Event()
+        self._restart = threading.Event()
+        self.passes = 0
+        self._thread = threading.Thread(target=self._play_forever, name="player",
+                                        daemon=True)
+        drivers = sum(s.has_driver for s in self._samples)
+        self.get_logger().info(
+            f"benchmark_player_node: {path}: {drivers} input samples, "
+            f"{sum(len(s.messages) for s in self._samples)} messages")
+        self._thread.start()
+
+    # -------------------------------------------------------------------- callbacks
+    def _on_roll_state(self, msg: RollState) -> None:
+        stamp = stamp_to_ns(msg.header.stamp)
+        with self._ack:
+            if stamp > self._acked_ns:
+                self._acked_ns = stamp
+                self._ack.notify_all()
+
+    def _on_restart(self, request: Trigger.Request, response: Trigger.Response
+                    ) -> Trigger.Response:
+        self._restart.set()
+        response.success = True
+        response.message = f"playing {self._bag} again from the start"
+        return response
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._restart.set()
+        with self._ack:
+            self._ack.notify_all()
+        self._thread.join(timeout=5.0)
+
+    # --------------------------------------------------------------------- playback
+    def _param(self, name: str) -> Any:
+        return self.get_parameter(name).value
+
+    def _wait_for_subscribers(self) -> None:
+        limit = float(self._param("wait_for_subscribers"))
+        if limit <= 0.0:
+            return
+        deadline = time.monotonic() + limit
+        driver = self._pubs["driver_input"]
+        while driver.get_subscription_count() == 0:
+            if time.monotonic() > deadline:
+                self.get_logger().warning(
+                    f"no driver_input subscriber after {limit:g} s; playing anyway")
+                return
+            if self._stop.wait(0.02):
+                return
+        self._stop.wait(SETTLE_S)
+
+    def _play_forever(self) -> None:
+        try:
+            self._wait_for_subscribers()
+            while not self._stop.is_set():
+                self._restart.clear()
+                finished = self._play_once()
+                if self._stop.is_set():
+                    return
+                if finished and not bool(self._param("loop")):
+                    while not self._restart.wait(0.1):  # idle until ~/restart
+                        if self._stop.is_set():
+                            return
+        except Exception as err:  # the context went away under us at shutdown
+            if not self._stop.is_set() and rclpy.ok(context=self.context):
+                self.get_logger().error(f"playback failed: {err}")
+
+    def _play_once(self) -> bool:
+        """One pass; False when interrupted by a restart or a stop."""
+        rate = float(self._param("rate"))
+        offset = float(self._param("start_offset"))
+        timeout = float(self._param("lockstep_timeout"))
+        window = int(self._param("lockstep_window"))
+        samples = self._samples
+        if not samples:
+            return True
+        first = samples[0].stamp_ns + int(round(offset * 1e9))
+        samples = [s for s in samples if s.stamp_ns >= first]
+        lockstep = rate == 0.0 and self.count_publishers("roll_state") > 0
+        if rate == 0.0 and not lockstep:
+            self.get_logger().info("rate 0 and no roll_state publisher: playing as fast as "
+                                   "possible")
+        with self._ack:
+            self._acked_ns = -1
+        pubs = self._pubs
+        sent: list[int] = []  # stamps of the driver samples sent, for the window
+        started = time.monotonic()
+        n_messages = 0
+        late_warnings = 0
+        for sample in samples:
+            if self._stop.is_set() or self._restart.is_set():
+                return False
+            if rate > 0.0:
+                due = started + (sample.stamp_ns - first) / 1e9 / rate
+                delay = due - time.monotonic()
+                if delay > 0.0 and self._restart.wait(delay):
+                    return False
+            if self._clock_pub is not None:
+                self._clock_pub.publish(ClockMsg(clock=ns_to_stamp(sample.stamp_ns)))
+            for key, msg in sample.messages:
+                pubs[key].publish(msg)
+            n_messages += len(sample.messages)
+            if lockstep and sample.has_driver:
+                sent.append(sample.stamp_ns)
+                if len(sent) >= window:
+                    wanted = sent[len(sent) - window]
+                    if not self._wait_ack(wanted, timeout):
+                        late_warnings += 1
+                        self.get_logger().warning(
+                            f"lockstep: no roll_state stamped {wanted} ns within "
+                            f"{timeout:g} s; going on", throttle_duration_sec=2.0)
+        if lockstep and sent:
+            self._wait_ack(sent[-1], timeout)
+        wall = time.monotonic() - started
+        self.passes += 1
+        span = (samples[-1].stamp_ns - samples[0].stamp_ns) / 1e9 if samples else 0.0
+        self.get_logger().info(
+            f"playback done: {sum(s.has_driver for s in samples)} samples, {n_messages} "
+            f"messages, {span:.3f} s of bag in {wall:.3f} s "
+            f"({span / wall if wall > 0 else math.inf:.2f}x real time)"
+            + (f", {late_warnings} lockstep timeouts" if late_warnings else ""))
+        return True
+
+    def _wait_ack(self, stamp: int, timeout: float) -> bool:
+        deadline = time.monotonic() + timeout
+        with self._ack:
+            while self._acked_ns < stamp:
+                remaining = deadline - time.monotonic()
+                if remaining <= 0.0 or self._stop.is_set() or self._restart.is_set():
+                    return self._acked_ns >= stamp
+                self._ack.wait(remaining)
+        return True
+
+
+def main(args: list[str] | None = None) -> None:
+    try:
+        with rclpy.init(args=args):
+            node = BenchmarkPlayer()
+            try:
+                rclpy.spin(node)
+            finally:
+                node.stop()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+
+
+if __name__ == "__main__":
+    main()
