@@ -1,0 +1,65 @@
+# sim_node parameter file: every parameter of sim_node (ros2 run vehicle_roll_sim sim_node
+# --ros-args --params-file config/sim_node.yaml). Units are SI; the vehicle parameters are
+# the package defaults (vehicle_roll_sim/params.py documents each one, its unit and range).
+# model: 4dof | 14dof; mode: realtime | lockstep (read-only); dt: integration step in s,
+# 0 = the model's default (0.002 for 14dof, 0.005 for 4dof); publish_rate: Hz, realtime
+# mode (read-only); publish_clock: publish /clock (read-only); initial_speed: m/s, the
+# equilibrium a reset starts from (realtime mode and ~/run_scenario).
+# Vehicle parameters, model, dt and initial_speed changed with ros2 param set take effect
+# at the next ~/reset.
+sim_node:
+  ros__parameters:
+    model: 14dof
+    mode: realtime
+    dt: 0.0
+    publish_rate: 100.0
+    publish_clock: false
+    frame_id: base_link
+    initial_speed: 0.0
+    use_sim_time: false
+    sprung_mass: 1100.0
+    unsprung_mass_front: 40.0
+    unsprung_mass_rear: 35.0
+    roll_inertia: 700.0
+    pitch_inertia: 1800.0
+    yaw_inertia: 2000.0
+    cg_height: 0.5
+    cg_to_front_axle: 1.1
+    wheelbase: 2.6
+    track_front: 1.45
+    track_rear: 1.45
+    roll_centre_height_front: 0.05
+    roll_centre_height_rear: 0.1
+    spring_stiffness_fl: 30000.0
+    spring_stiffness_fr: 30000.0
+    spring_stiffness_rl: 30000.0
+    spring_stiffness_rr: 30000.0
+    damping_fl: 750.0
+    damping_fr: 750.0
+    damping_rl: 750.0
+    damping_rr: 750.0
+    roll_stiffness: 56957.0
+    roll_damping: 3495.7
+    roll_stiffness_front_share: 0.55
+    tyre_vertical_stiffness: 200000.0
+    wheel_radius: 0.3
+    wheel_spin_inertia: 0.9
+    tyre_friction: 1.0
+    tyre_friction_load_sensitivity: -0.1
+    tyre_nominal_load: 4000.0
+    tyre_cornering_stiffness: 60000.0
+    tyre_cornering_stiffness_peak_load: 2.5
+    tyre_lateral_shape: 1.3
+    tyre_lateral_curvature: -0.5
+    tyre_slip_stiffness: 18.0
+    tyre_longitudinal_shape: 1.65
+    tyre_longitudinal_curvature: 0.0
+    rolling_resistance: 0.012
+    steering_ratio: 16.0
+    drag_area: 0.65
+    drive_front_share: 1.0
+    brake_front_share: 0.65
+    speed_controller_gain: 2.0
+    max_drive_torque: 3000.0
+    max_brake_torque: 8000.0
+    roll_gravity_4dof: 0.0
