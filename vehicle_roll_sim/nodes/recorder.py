@@ -172,6 +172,8 @@ class StopFlag:
 def record(out: str, topics: Sequence[str] | None = None, *, args: list[str] | None = None,
            duration: float | None = None, namespace: str | None = None) -> dict[str, int]:
     """Record until SIGINT/SIGTERM (or ``duration`` s); returns messages per topic."""
+    if out and Path(out).exists():  # refused before joining the ROS graph
+        raise BagError(f"{out}: exists already; choose a new directory")
     stop = StopFlag()
     stop.install()
     try:
