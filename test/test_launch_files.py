@@ -1,0 +1,89 @@
+"""The launch files (launch/*.launch.py) for ordinary ROS 2 installs.
+
+The launch package is not installable from the wheels here, so they are checked
+statically: each compiles, defines ``generate_launch_description``, and every executable,
+parameter file and topic it names exists (executables: console scripts of setup.py, or
+``tuner_node``, which the tuning work adds; parameter files: config/; topics: the
+documented ones).
+"""
+
+from __future__ import annotations
+
+import ast
+import importlib.util
+import py_compile
+import re
+from pathlib import Path
+
+import pytest
+
+from vehicle_roll_sim.nodes.recorder_topics import KNOWN_TYPES
+
+ROOT = Path(__file__).resolve().parents[1]
+LAUNCH_FILES = sorted((ROOT / "launch").glob("*.launch.py"))
+PENDING_EXECUTABLES = {"tuner_node"}  # written by the tuning work; named here already
+TOPICS = set(KNOWN_TYPES) | {"tuner/progress"}
+
+
+def console_scripts() -> set[str]:
+    text = (ROOT / "setup.py").read_text()
+    return set(re.findall(r'"(\w+) = vehicle_roll_sim[\w.]*:main"', text))
+
+
+def _calls(tree: ast.AST, name: str) -> list[ast.Call]:
+    return [node for node in ast.walk(tree) if isinstance(node, ast.Call)
+            and (getattr(node.func, "id", None) == name
+                 or getattr(node.func, "attr", None) == name)]
+
+
+def _keyword(call: ast.Call, name: str) -> ast.expr | None:
+    return next((k.value for k in call.keywords if k.arg == name), None)
+
+
+def test_there_are_launch_files() -> None:
+    names = {p.name for p in LAUNCH_FILES}
+    assert {"replay.launch.py", "controller.launch.py", "tuning_pool.launch.py"} <= names
+
+
+@pytest.mark.parametrize("path", LAUNCH_FILES, ids=lambda p: p.name)
+def test_launch_file(path: Path, tmp_path: Path) -> None:
+    py_compile.compile(str(path), cfile=str(tmp_path / "out.pyc"), doraise=True)
+    tree = ast.parse(path.read_text(), filename=str(path))
+    functions = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
+    assert "generate_launch_description" in functions
+    nodes = _calls(tree, "Node")
+    assert nodes, "no Node actions"
+    known = console_scripts() | PENDING_EXECUTABLES
+    for call in nodes:
+        package = _keyword(call, "package")
+        assert isinstance(package, ast.Name | ast.Constant)
+        executable = _keyword(call, "executable")
+        assert isinstance(executable, ast.Constant), "executable must be a literal"
+        assert executable.value in known, executable.value
+        remappings = _keyword(call, "remappings")
+        if remappings is not None:
+            for pair in ast.literal_eval(remappings):
+                assert {pair[0], pair[1]} <= TOPICS, pair
+    strings = [n.value for n in ast.walk(tree) if isinstance(n, ast.Constant)
+               and isinstance(n.value, str)]
+    for text in strings:
+        if text.endswith(".yaml"):
+            assert (ROOT / "config" / text).is_file(), text
+    for index, text in enumerate(strings[:-1]):
+        if text == "bags":
+            assert (ROOT / "bags" / strings[index + 1]).is_dir(), strings[index + 1]
+    if importlib.util.find_spec("launch_ros") is not None:  # an ordinary ROS 2 install
+        spec = importlib.util.spec_from_file_location(path.stem, path)
+        assert spec is not None and spec.loader is not None
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        module.generate_launch_description()
+
+
+def test_console_scripts_are_installed() -> None:
+    scripts = console_scripts()
+    assert {"sim_node", "benchmark_player_node", "arb_controller_node",
+            "recorder_node"} <= scripts
+    exe_dir = ROOT / "install" / "vehicle_roll_sim" / "lib" / "vehicle_roll_sim"
+    for name in scripts:
+        assert (exe_dir / name).is_file(), f"{name} not installed (make setup)"
