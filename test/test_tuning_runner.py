@@ -52,7 +52,7 @@ def test_in_process_evaluator_is_an_evaluator(small_setup: TuningSetup) -> None:
     from vehicle_roll_sim.engine import simulate
     params = small_setup.parameters(small_setup.initial)
     series = [simulate(params, c.inputs, model=small_setup.model, dt=small_setup.dt,
-                       output_time=c.output_time, initial_speed=c.initial_speed)
+                       output_time=c.output_time, initial_speed=c.start_speed)
               for c in small_setup.cases]
     single = small_setup.objectives_from_roll(series[0].roll_angle, series[1].roll_angle)
     assert single == pytest.approx(tuple(objectives[0]), rel=1e-12)

@@ -147,6 +147,14 @@ class BenchmarkCase:
                    **options)
 
     @property
+    def start_speed(self) -> float:
+        """Speed of the equilibrium each run starts from, m/s: ``initial_speed`` or the
+        first target speed of the inputs (what ResetSimulation.initial_speed gets)."""
+        if self.initial_speed is not None:
+            return float(self.initial_speed)
+        return float(self.inputs.target_speed[0])
+
+    @property
     def window(self) -> tuple[float, float]:
         end = float(self.output_time[-1]) if self.window_end is None else self.window_end
         return self.window_start, end

@@ -51,7 +51,7 @@ class InProcessEvaluator:
     def _simulate(self, case: BenchmarkCase, params: list[VehicleParameters]
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         batch = simulate_batch(params, case.inputs, model=self.setup.model, dt=self.setup.dt,
-                               output_time=case.output_time, initial_speed=case.initial_speed,
+                               output_time=case.output_time, initial_speed=case.start_speed,
                                workers=self.workers)
         self.simulations += len(params)
         return batch.roll_angle(), batch.roll_rate(), batch.ok

@@ -120,7 +120,7 @@ def _simulated_curve(setup: TuningSetup, case: BenchmarkCase, params: VehiclePar
     time = case.reference.time[case.reference.time >= 0.0]
     try:
         result = simulate(params, case.inputs, model=setup.model, dt=setup.dt,
-                          output_time=time, initial_speed=case.initial_speed)
+                          output_time=time, initial_speed=case.start_speed)
     except SimulationDiverged:
         return None
     return time, result.roll_angle, result.roll_rate
