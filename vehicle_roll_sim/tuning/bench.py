@@ -19,8 +19,10 @@ def paper_scale_benchmark(*, workers: int | None = None, generations: int | None
     designs = 30,000 simulations. Checkpoints go to a temporary directory, as in a real run.
 
     Returns ``paper_scale_tune_s`` (wall time of the tuning run, benchmark generation and
-    compilation excluded), ``evaluations`` (designs), ``simulations``, ``generations``,
-    ``simulations_per_s`` and ``hypervolume``.
+    compilation excluded), ``paper_scale_tune_cpu_s`` (CPU time of all threads: on a
+    machine shared with other work, ``cpu_s / cores`` is what the run costs),
+    ``evaluations`` (designs), ``simulations``, ``generations``, ``simulations_per_s`` and
+    ``hypervolume``.
     """
     setup = twin_setup()
     settings = NsgaSettings() if generations is None else NsgaSettings(generations=generations)
@@ -28,11 +30,13 @@ def paper_scale_benchmark(*, workers: int | None = None, generations: int | None
     evaluator.evaluate(setup.initial[None, :])  # compile and warm up outside the timing
     evaluator.simulations = 0
     with tempfile.TemporaryDirectory(prefix="vrs-tune-bench-") as tmp:
-        started = time.perf_counter()
+        started, cpu_started = time.perf_counter(), time.process_time()
         run = run_tuning(setup, evaluator, settings, out_dir=tmp if checkpoint else None)
         elapsed = time.perf_counter() - started
+        cpu = time.process_time() - cpu_started
     return {
         "paper_scale_tune_s": round(elapsed, 3),
+        "paper_scale_tune_cpu_s": round(cpu, 3),
         "evaluations": run.evaluations,
         "simulations": evaluator.simulations,
         "generations": run.generations,

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import hashlib
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -332,18 +332,3 @@ class TuningSetup:
             "ride": self.ride.digest(),
         }
 
-
-def variables_from_mapping(
-    bounds: Mapping[str, tuple[float, float]],
-    *,
-    base: VehicleParameters | None = None,
-    initial: Mapping[str, float] | None = None,
-) -> tuple[DesignVariable, ...]:
-    """Design variables from {name: (lower, upper)}; initial values from ``initial`` or
-    the base vehicle."""
-    base = base or VehicleParameters()
-    initial = initial or {}
-    check_names(bounds)
-    return tuple(DesignVariable(name, float(lo), float(hi),
-                                float(initial.get(name, getattr(base, name))))
-                 for name, (lo, hi) in bounds.items())
