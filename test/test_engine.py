@@ -106,3 +106,20 @@ def test_stepper_matches_simulate() -> None:
     columns = _input_columns(inputs)
     roll = [stepper.advance_to(float(t), columns[i])[0] for i, t in enumerate(inputs.time)]
     np.testing.assert_allclose(roll, offline.roll_angle, rtol=0, atol=1e-12)
+
+
+def test_stepper_between_steps_matches_simulate() -> None:
+    """Stamps closer than the step and off the step grid (1.3 ms apart, 2 ms step)."""
+    base = make_scenario("dlc", PARAMS, duration=3.0)
+    t = np.arange(0.0, 3.0, 0.0013)
+    inputs = InputSeries.build(t, steering_wheel_angle=np.interp(t, base.time,
+                                                                 base.steering_wheel_angle),
+                               target_speed=base.target_speed[0])
+    offline = simulate(PARAMS, inputs)
+    from vehicle_roll_sim.engine import _input_columns
+
+    columns = _input_columns(inputs)
+    stepper = Stepper(PARAMS, initial_speed=float(inputs.target_speed[0]))
+    roll = [stepper.advance_to(float(ti), columns[i])[0] for i, ti in enumerate(t)]
+    np.testing.assert_allclose(roll, offline.roll_angle, rtol=0,
+                               atol=1e-9 * np.max(np.abs(offline.roll_angle)))

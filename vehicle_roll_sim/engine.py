@@ -45,6 +45,21 @@ from vehicle_roll_sim.model14 import (
 from vehicle_roll_sim.params import VehicleParameters
 from vehicle_roll_sim.series import InputSeries, RollSeries
 
+
+def _channel_names() -> tuple[str, ...]:
+    names = [""] * N_CHANNELS
+    for name, index in {**ROLL_STATE_CHANNELS, **POSE_CHANNELS}.items():
+        names[index] = name
+    for name, start in WHEEL_STATE_CHANNELS.items():
+        for i, wheel in enumerate(("fl", "fr", "rl", "rr")):
+            names[start + i] = f"{name}_{wheel}"
+    return tuple(names)
+
+
+#: Name of every output channel, in the kernel's layout (wheel channels end in _fl ... _rr).
+CHANNEL_NAMES: tuple[str, ...] = _channel_names()
+ALL_CHANNELS = np.arange(N_CHANNELS, dtype=np.int64)
+
 MODELS: dict[str, int] = {"14dof": kernel.MODEL_14DOF, "4dof": kernel.MODEL_4DOF}
 #: Default step per model, s. Against a ten times smaller step the roll angle differs by
 #: 0.2 % (14-DOF, 2 ms) and 0.4 % (4-DOF, 5 ms) RMS of its peak in the DLC and bump tests.
@@ -224,7 +239,8 @@ def simulate(
     out = np.empty((out_time.size, N_CHANNELS))
     status = np.zeros(2, dtype=np.int64)
     started = _time.perf_counter()
-    kernel.run(code, coefficients(params, model), x, rows, dt, out_time, out, status)
+    kernel.run(code, coefficients(params, model), x, rows, dt, out_time, ALL_CHANNELS, out,
+               status)
     wall = _time.perf_counter() - started
     if status[0] != kernel.OK:
         raise _diverged(model, int(status[0]), int(status[1]), dt, x)
@@ -247,11 +263,20 @@ class BatchResult:
     def ok(self) -> np.ndarray:
         return self.status == kernel.OK
 
+    channel_names: tuple[str, ...] = CHANNEL_NAMES
+
+    def channel(self, name: str) -> np.ndarray:
+        """(n_sets, n_out) values of one of the channels the batch was asked for."""
+        try:
+            return self.channels[:, :, self.channel_names.index(name)]
+        except ValueError:
+            raise KeyError(f"channel '{name}' was not requested from this batch") from None
+
     def roll_angle(self) -> np.ndarray:
-        return self.channels[:, :, ROLL_STATE_CHANNELS["roll_angle"]]
+        return self.channel("roll_angle")
 
     def roll_rate(self) -> np.ndarray:
-        return self.channels[:, :, ROLL_STATE_CHANNELS["roll_rate"]]
+        return self.channel("roll_rate")
 
 
 def simulate_batch(
@@ -263,11 +288,13 @@ def simulate_batch(
     output_time: np.ndarray | Sequence[float] | None = None,
     initial_speed: float | None = None,
     workers: int | None = None,
+    channels: Sequence[str] | None = None,
 ) -> BatchResult:
     """Run one scenario for every parameter set, in parallel on ``workers`` cores.
 
-    A diverging set does not stop the others: its status is non-zero and its outputs from
-    the failure on are NaN.
+    ``channels`` (names of RollState fields or pose channels; default all) limits what is
+    kept, which saves memory and time in large batches. A diverging set does not stop the
+    others: its status is non-zero and its outputs from the failure on are NaN.
     """
     code = check_model(model)
     dt = check_dt(default_dt(model) if dt is None else dt)
@@ -279,19 +306,26 @@ def simulate_batch(
     xs = np.stack([initial_state(p, model, speed) for p in params])
     n_steps = step_count(float(out_time[-1]), dt)
     rows = sample_inputs(inputs, dt, n_steps)
-    outs = np.full((len(params), out_time.size, N_CHANNELS), np.nan)
+    names = CHANNEL_NAMES if channels is None else tuple(channels)
+    unknown = [n for n in names if n not in CHANNEL_NAMES]
+    if unknown:
+        raise ScenarioError(f"unknown output channel(s) {unknown}; choose from "
+                            f"{', '.join(CHANNEL_NAMES[:13])}, ...")
+    selected = np.array([CHANNEL_NAMES.index(n) for n in names], dtype=np.int64)
+    outs = np.empty((len(params), out_time.size, selected.size))
     statuses = np.zeros((len(params), 2), dtype=np.int64)
     previous = nb.get_num_threads()
     if workers is not None:
         nb.set_num_threads(max(1, min(int(workers), nb.config.NUMBA_NUM_THREADS)))  # type: ignore[attr-defined]
     started = _time.perf_counter()
     try:
-        kernel.run_batch(code, kcs, xs, rows, dt, out_time, outs, statuses)
+        kernel.run_batch(code, kcs, xs, rows, dt, out_time, selected, outs, statuses)
     finally:
         nb.set_num_threads(previous)
     wall = _time.perf_counter() - started
     return BatchResult(model=model, time=out_time, channels=outs, status=statuses[:, 0].copy(),
-                       failed_step=statuses[:, 1].copy(), wall_time_s=wall)
+                       failed_step=statuses[:, 1].copy(), wall_time_s=wall,
+                       channel_names=names)
 
 
 class Stepper:
@@ -325,35 +359,36 @@ class Stepper:
         return self._x.copy()
 
     def advance_to(self, t: float, row: np.ndarray) -> np.ndarray:
-        """Channels at time ``t`` (>= the previous target); raises SimulationDiverged."""
+        """Channels at time ``t`` (>= the previous target); raises SimulationDiverged.
+
+        Each call hands the kernel only its own steps (indexed from the step the last call
+        stopped at), so a call costs O(its steps) however long the run has been going."""
         row = np.asarray(row, dtype=np.float64)
+        fresh = self._row_last is None
         if self._row_last is None:
             self._row_last = row.copy()
             self._t_last = 0.0
         if t < self._t_last:
             raise ScenarioError(f"time {t} s is before the current time {self._t_last} s")
-        k_stop = step_count(t, self.dt)
+        base = self._k
+        k_stop = max(step_count(t, self.dt), base)
         # the step the last call stopped at is evaluated again, now with its input row
         # interpolated towards the new sample, exactly as simulate() samples it
-        first_new = self._k
-        grid = np.arange(first_new, k_stop + 1) * self.dt
-        rows = np.empty((k_stop + 1, N_INPUTS))
-        if grid.size:
-            t0, t1 = self._t_last, t
-            if t1 > t0:
-                w = np.clip((grid - t0) / (t1 - t0), 0.0, 1.0)[:, None]
-                rows[first_new:] = self._row_last * (1.0 - w) + row * w
-            else:
-                rows[first_new:] = row
-        rows[:first_new] = self._row_last  # not read: the kernel starts at first_new
+        grid = np.arange(base, k_stop + 1) * self.dt
+        t0, t1 = self._t_last, t
+        if t1 > t0:
+            w = np.clip((grid - t0) / (t1 - t0), 0.0, 1.0)[:, None]
+            rows = self._row_last * (1.0 - w) + row * w
+        else:
+            rows = np.broadcast_to(row, (grid.size, N_INPUTS)).copy()
         out = np.empty((1, N_CHANNELS))
-        out_time = np.array([t])
-        kernel.advance(self._code, self._kc, self._x, rows, self.dt, self._k, k_stop,
-                           out_time, out, 0, self._prev_ch, self._status)
+        out_time = np.array([t - base * self.dt])
+        kernel.advance(self._code, self._kc, self._x, rows, self.dt, 0, k_stop - base,
+                       out_time, ALL_CHANNELS, out, 0, self._prev_ch, self._status, fresh)
         if self._status[0] != kernel.OK:
-            raise _diverged(self.model, int(self._status[0]), int(self._status[1]), self.dt,
-                            self._x)
-        self._k = int(self._status[1])
+            raise _diverged(self.model, int(self._status[0]), base + int(self._status[1]),
+                            self.dt, self._x)
+        self._k = base + int(self._status[1])
         self._t_last = t
         self._row_last = row.copy()
         return out[0]

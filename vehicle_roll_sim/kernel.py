@@ -51,14 +51,17 @@ _K_WHEEL_INERTIA = model14.K_WHEEL_INERTIA
 
 @nb.njit(cache=True)
 def advance(model: int, kc: np.ndarray, x: np.ndarray, inputs: np.ndarray, dt: float,
-            k_start: int, k_stop: int, out_time: np.ndarray, out: np.ndarray, j_start: int,
-            prev_ch: np.ndarray, status: np.ndarray) -> int:
+            k_start: int, k_stop: int, out_time: np.ndarray, out_channels: np.ndarray,
+            out: np.ndarray, j_start: int, prev_ch: np.ndarray, status: np.ndarray,
+            fresh: bool) -> int:
     """Integrate from step ``k_start`` (``x`` is the state at ``t = k_start dt``).
 
     ``inputs[k]`` is the input row at ``t_k = k dt``. At each step k the channels at t_k
-    are computed; every requested output time in ``(t_{k-1}, t_k]`` (``<= t_0`` at step
-    0) is interpolated linearly between the channels of steps k-1 and k (``prev_ch`` holds
-    those of step k-1 across calls). Stops after computing the channels of step ``k_stop``
+    are computed; every requested output time in ``(t_{k-1}, t_k]`` (``<= t_0`` at the
+    first step of a ``fresh`` run) is interpolated linearly between the channels of steps
+    k-1 and k (``prev_ch`` holds those of step k-1 across calls); ``out[j, i]`` receives
+    channel ``out_channels[i]``.
+    Stops after computing the channels of step ``k_stop``
     or once every output is written; ``x`` then holds the state of that last step, not yet
     advanced, and ``prev_ch`` the channels of the step before it, so that a further call
     from that step continues exactly. Returns the index of the next output to write.
@@ -72,6 +75,9 @@ def advance(model: int, kc: np.ndarray, x: np.ndarray, inputs: np.ndarray, dt: f
     wheel_fx = np.zeros(4)
     wheel_slope = np.zeros(4)
     n_out = out_time.shape[0]
+    n_selected = out_channels.shape[0]
+    if fresh:
+        prev_ch[:] = 0.0  # no step before the first one
     j = j_start
     status[0] = OK
     status[1] = k_start
@@ -105,18 +111,24 @@ def advance(model: int, kc: np.ndarray, x: np.ndarray, inputs: np.ndarray, dt: f
             status[0] = AIRBORNE
             return j
         while j < n_out and out_time[j] <= t + 1e-12:
-            if k == 0:
-                for c in range(N_CHANNELS):
-                    out[j, c] = ch[c]
-            else:
+            w = 1.0
+            if not (fresh and k == k_start):
                 w = (out_time[j] - (t - dt)) / dt
                 if w < 0.0:
                     w = 0.0
-                for c in range(N_CHANNELS):
-                    out[j, c] = prev_ch[c] + w * (ch[c] - prev_ch[c])
-            # the sideslip angle from the interpolated speeds (saves an atan2 per step)
-            out[j, CH_SIDESLIP_ANGLE] = math.atan2(
-                out[j, CH_LATERAL_SPEED], max(abs(out[j, CH_LONGITUDINAL_SPEED]), V_LOW))
+            for i in range(n_selected):
+                c = out_channels[i]
+                if c == CH_SIDESLIP_ANGLE:
+                    # from the interpolated speeds (saves an atan2 per step)
+                    v = prev_ch[CH_LATERAL_SPEED] + w * (ch[CH_LATERAL_SPEED]
+                                                         - prev_ch[CH_LATERAL_SPEED])
+                    u = prev_ch[CH_LONGITUDINAL_SPEED] + w * (
+                        ch[CH_LONGITUDINAL_SPEED] - prev_ch[CH_LONGITUDINAL_SPEED])
+                    out[j, i] = math.atan2(v, max(abs(u), V_LOW))
+                elif fresh and k == k_start:
+                    out[j, i] = ch[c]
+                else:
+                    out[j, i] = prev_ch[c] + w * (ch[c] - prev_ch[c])
             j += 1
         if j >= n_out or k == k_stop:
             return j  # x is the state of step k and prev_ch still holds step k-1
@@ -184,19 +196,25 @@ def sample_rows(time: np.ndarray, columns: np.ndarray, dt: float, n_steps: int) 
 
 @nb.njit(cache=True)
 def run(model: int, kc: np.ndarray, x: np.ndarray, inputs: np.ndarray, dt: float,
-        out_time: np.ndarray, out: np.ndarray, status: np.ndarray) -> int:
-    """A whole run from step 0 to the last output time (``x`` is modified in place)."""
+        out_time: np.ndarray, out_channels: np.ndarray, out: np.ndarray,
+        status: np.ndarray) -> int:
+    """A whole run from step 0 to the last output time (``x`` is modified in place).
+    Outputs not reached because the run stopped early are set to NaN."""
     prev_ch = np.zeros(N_CHANNELS)
     k_stop = inputs.shape[0] - 1
-    return advance(model, kc, x, inputs, dt, 0, k_stop, out_time, out, 0, prev_ch, status)
+    j = advance(model, kc, x, inputs, dt, 0, k_stop, out_time, out_channels, out, 0, prev_ch,
+                status, True)
+    out[j:, :] = np.nan
+    return j
 
 
 @nb.njit(cache=True, parallel=True)
 def run_batch(model: int, kcs: np.ndarray, xs: np.ndarray, inputs: np.ndarray, dt: float,
-              out_time: np.ndarray, outs: np.ndarray, statuses: np.ndarray) -> None:
+              out_time: np.ndarray, out_channels: np.ndarray, outs: np.ndarray,
+              statuses: np.ndarray) -> None:
     """One scenario for many parameter sets, in parallel over the sets."""
     for n in nb.prange(kcs.shape[0]):
-        run(model, kcs[n], xs[n], inputs, dt, out_time, outs[n], statuses[n])
+        run(model, kcs[n], xs[n], inputs, dt, out_time, out_channels, outs[n], statuses[n])
 
 
 __all__ = ["AIRBORNE", "MODEL_4DOF", "MODEL_14DOF", "NON_FINITE", "OK", "ROLL_LIMIT",

@@ -20,6 +20,7 @@ import numpy as np
 
 from vehicle_roll_sim import kernel
 from vehicle_roll_sim.engine import (
+    ALL_CHANNELS,
     _diverged,
     check_dt,
     check_model,
@@ -65,6 +66,7 @@ class PiecewiseStepper:
 
         The returned array is new on every call (messages may keep views of it)."""
         row = np.asarray(row, dtype=np.float64)
+        fresh = self._row_last is None
         if self._row_last is None:
             self._row_last = row.copy()
             self._t_last = 0.0
@@ -82,7 +84,8 @@ class PiecewiseStepper:
         self._out_time[0] = t - base * self.dt
         out = np.empty((1, N_CHANNELS))
         kernel.advance(self._code, self._kc, self._x, rows, self.dt, 0, k_stop - base,
-                       self._out_time, out, 0, self._prev_ch, self._status)
+                       self._out_time, ALL_CHANNELS, out, 0, self._prev_ch, self._status,
+                       fresh)
         if self._status[0] != kernel.OK:
             raise _diverged(self.model, int(self._status[0]),
                             int(self._status[1]) + base, self.dt, self._x)

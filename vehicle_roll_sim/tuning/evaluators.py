@@ -52,7 +52,7 @@ class InProcessEvaluator:
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         batch = simulate_batch(params, case.inputs, model=self.setup.model, dt=self.setup.dt,
                                output_time=case.output_time, initial_speed=case.start_speed,
-                               workers=self.workers)
+                               workers=self.workers, channels=("roll_angle", "roll_rate"))
         self.simulations += len(params)
         return batch.roll_angle(), batch.roll_rate(), batch.ok
 
