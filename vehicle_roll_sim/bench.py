@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numba as nb
@@ -118,10 +119,67 @@ def bench_commonroad(*, repeats: int = 3) -> dict[str, float]:
             "ratio_vs_commonroad_mb": theirs / ours}
 
 
+def bench_paper_scale_tuning() -> dict[str, Any]:
+    """The paper-scale NSGA-II run in-process (500 generations x 30, both tests)."""
+    from vehicle_roll_sim.tuning.bench import paper_scale_benchmark
+
+    return paper_scale_benchmark()
+
+
+CARSIM_ROUGH_ROAD = "vhf_rough_road_accel"
+
+
+def _shared_carsim() -> Path | None:
+    """``../shared/carsim`` beside the repository (test fixtures; not part of the package)."""
+    for root in (Path(__file__).resolve().parents[2], Path.cwd().parent):
+        candidate = root / "shared" / "carsim"
+        if candidate.is_dir():
+            return candidate
+    return None
+
+
+def bench_carsim_import(*, repeats: int = 5) -> dict[str, Any]:
+    """Import of the 699-channel, 3.6 MB CarSim CSV (with its .vs and .par)."""
+    from vehicle_roll_sim.carsim import import_carsim
+
+    carsim = _shared_carsim()
+    if carsim is None:
+        return {"carsim_import_s": float("nan"), "carsim_import_note": "../shared/carsim absent"}
+    csv_path = next((carsim / CARSIM_ROUGH_ROAD).glob("*.csv"))
+    import_carsim(csv_path)  # warm-up (module imports, first-call costs)
+
+    def once() -> float:
+        started = time.perf_counter()
+        import_carsim(csv_path)
+        return time.perf_counter() - started
+
+    return {"carsim_import_s": _best_of(repeats, once),
+            "carsim_import_mb": csv_path.stat().st_size / 1e6}
+
+
+def _node_benchmark(name: str) -> Callable[[], dict[str, Any]]:
+    """A benchmark of the ROS nodes (``vehicle_roll_sim.nodes.bench_nodes``: real node
+    processes over DDS on this machine); rclpy is imported only when it runs."""
+    def run() -> dict[str, Any]:
+        import importlib
+
+        bench_nodes = importlib.import_module("vehicle_roll_sim.nodes.bench_nodes")
+        result: dict[str, Any] = bench_nodes.BENCHMARKS[name]()
+        return result
+
+    return run
+
+
 BENCHMARKS: dict[str, Callable[[], dict[str, Any]]] = {
     "real_time_factor": bench_real_time_factor,
     "batch": bench_batch,
     "commonroad": bench_commonroad,
+    "carsim_import": bench_carsim_import,
+    "paper_scale_tuning": bench_paper_scale_tuning,
+    "node_lockstep_replay": _node_benchmark("node_lockstep_replay"),
+    "node_reset_run_scenario": _node_benchmark("node_reset_run_scenario"),
+    "node_realtime_jitter": _node_benchmark("node_realtime_jitter"),
+    "node_player_throughput": _node_benchmark("node_player_throughput"),
 }
 
 #: Targets (issue text); ``vrs bench`` prints each number against its target.
@@ -130,6 +188,8 @@ TARGETS: dict[str, tuple[str, float]] = {
     "rtf_4dof": (">=", 30000.0),
     "batch_sims_per_s": (">=", 600.0),
     "ratio_vs_commonroad_mb": (">=", 100.0),
+    "carsim_import_s": ("<=", 1.0),
+    "paper_scale_tune_s": ("<=", 60.0),
 }
 
 
