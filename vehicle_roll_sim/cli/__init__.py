@@ -17,7 +17,7 @@ from vehicle_roll_sim.errors import VrsError, VrsInputError
 
 # Subcommand modules, in the order they appear in --help. A module is listed here in the
 # same change that implements it.
-SUBCOMMANDS: tuple[str, ...] = ("simulate", "import_carsim", "tune", "bench", "record",)
+SUBCOMMANDS: tuple[str, ...] = ("simulate", "import_carsim", "tune", "report", "bench", "record")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -81,7 +81,8 @@ def read_pareto_csv(path: Path | str) -> tuple[list[str], np.ndarray, np.ndarray
 
 
 def summary(run: TuningRun, *, out_dir: Path | None = None,
-            benchmark_sources: dict[str, str] | None = None) -> dict[str, Any]:
+            benchmark_sources: dict[str, str] | None = None,
+            config_source: str = "") -> dict[str, Any]:
     """What ``vrs tune --json`` prints (and summary.json holds)."""
     f_sel = run.selected_objectives
     result: dict[str, Any] = {
@@ -106,6 +107,14 @@ def summary(run: TuningRun, *, out_dir: Path | None = None,
         "evaluator": run.evaluator_name,
         "benchmarks": dict(benchmark_sources or {c.name: c.source for c in run.setup.cases}),
         "reference_rms": {c.name: c.reference_rms for c in run.setup.cases},
+        "windows": {c.name: list(c.window) for c in run.setup.cases},
+        "variables": [{"name": v.name, "lower": v.lower, "upper": v.upper,
+                       "initial": v.initial} for v in run.setup.variables],
+        "config": str(Path(config_source).resolve()) if config_source else "",
+        "settings": {"generations": run.settings.generations,
+                     "population": run.settings.population,
+                     "crossover_probability": run.settings.crossover_probability,
+                     "mutation_probability": run.settings.mutation_probability},
     }
     if out_dir is not None:
         result["result_dir"] = str(out_dir)
@@ -184,7 +193,8 @@ def write_results(
     write_parameter_file(out / SELECTED_NAME, run.setup.parameters(run.selected_design),
                          settings={"model": run.setup.model, "dt": run.setup.dt},
                          header=header)
-    result = summary(run, out_dir=out, benchmark_sources=benchmark_sources)
+    result = summary(run, out_dir=out, benchmark_sources=benchmark_sources,
+                     config_source=config_source)
     if plots:
         write_plots(out, run)
     _write_atomic(out / SUMMARY_NAME, json.dumps(result, indent=2) + "\n")

@@ -1,0 +1,39 @@
+"""``vrs report``: the validation report of a tuning run (HTML with PNG figures)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+
+def register(subparsers: Any) -> None:
+    parser = subparsers.add_parser(
+        "report", help="write the validation report of a tuning run",
+        description="Write report.html (with its PNG figures and report.json) for a vrs tune "
+                    "or tuner_node result directory.")
+    parser.add_argument("--results", type=Path, required=True, metavar="DIR",
+                        help="result directory of vrs tune / tuner_node")
+    parser.add_argument("--out", type=Path, metavar="DIR",
+                        help="where to write the report (default: the results directory)")
+    parser.add_argument("--carsim", type=Path, action="append", metavar="RUN",
+                        help="a CarSim run folder to compare (repeatable; default: the "
+                             "C-Class DLC of ../shared/carsim when present)")
+    parser.add_argument("--carsim-results", type=Path, metavar="DIR",
+                        help="result directory of a tuning against the CarSim run")
+    parser.add_argument("--json", action="store_true", help="print the report's numbers")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from vehicle_roll_sim.report import build_report
+
+    numbers = build_report(args.results, args.out, carsim=args.carsim,
+                           carsim_results=args.carsim_results)
+    sys.stderr.write(f"vrs report: wrote {numbers['report']} ({len(numbers['figures'])} "
+                     "figures)\n")
+    if args.json:
+        sys.stdout.write(json.dumps(numbers, default=str) + "\n")
+    return 0
