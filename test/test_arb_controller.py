@@ -140,8 +140,9 @@ def test_controller_lowers_peak_roll(ros_domain_id: int, node_log_dir: Path) -> 
                          ready="arb_controller_node ready"), \
             ros_test_node(domain_id=ros_domain_id) as rt:
         states = rt.collect(RollState, "roll_state", QOS)
-        rt.wait_for(lambda: rt.node.count_publishers("/arb_command") >= 1, 15.0,
-                    "the controller")
+        rt.wait_for(lambda: rt.node.count_publishers("/arb_command") >= 1
+                    and states.subscription.get_publisher_count() >= 1, 15.0,
+                    "the controller and the simulator's roll_state")
         with running_node(executable_command("benchmark_player_node", "--ros-args", "-p",
                                              f"bag:={BAG}", "-p", "rate:=0.0"),
                           domain_id=ros_domain_id, log_dir=node_log_dir,

@@ -211,9 +211,14 @@ def _wait(predicate: Any, timeout: float, what: str) -> None:
 
 
 def call(client: Any, request: Any, timeout: float = 30.0) -> Any:
-    _wait(client.service_is_ready, timeout, f"service {client.srv_name}")
+    """A service call that wakes as soon as the response is there."""
+    if not client.service_is_ready():
+        _wait(client.service_is_ready, timeout, f"service {client.srv_name}")
+    done = threading.Event()
     future = client.call_async(request)
-    _wait(future.done, timeout, f"response of {client.srv_name}")
+    future.add_done_callback(lambda _f: done.set())
+    if not done.wait(timeout):
+        raise RuntimeError(f"no response of {client.srv_name} within {timeout} s")
     return future.result()
 
 

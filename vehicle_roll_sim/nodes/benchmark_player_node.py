@@ -37,6 +37,7 @@ from __future__ import annotations
 import math
 import threading
 import time
+from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -158,6 +159,7 @@ class BenchmarkPlayer(Node):
                            if publish_clock else None)
         self._acked_ns = -1
         self._ack = threading.Condition()
+        self._lockstep: _LockstepPass | None = None
         self.create_subscription(RollState, "roll_state", self._on_roll_state,
                                  QoSProfile(depth=100))
         self.create_service(Trigger, "~/restart", self._on_restart)
@@ -179,6 +181,9 @@ class BenchmarkPlayer(Node):
             if stamp > self._acked_ns:
                 self._acked_ns = stamp
                 self._ack.notify_all()
+            pass_ = self._lockstep
+            if pass_ is not None:
+                pass_.acknowledge(stamp)
 
     def _on_restart(self, request: Trigger.Request, response: Trigger.Response
                     ) -> Trigger.Response:
@@ -251,6 +256,13 @@ class BenchmarkPlayer(Node):
         started = time.monotonic()
         n_messages = 0
         late_warnings = 0
+        if lockstep:
+            late_warnings = self._play_lockstep(samples, window, timeout)
+            if late_warnings < 0:
+                return False
+            n_messages = sum(len(s.messages) for s in samples)
+            samples_played: list[Sample] = samples
+            samples = []
         for sample in samples:
             if self._stop.is_set() or self._restart.is_set():
                 return False
@@ -273,8 +285,8 @@ class BenchmarkPlayer(Node):
                         self.get_logger().warning(
                             f"lockstep: no roll_state stamped {wanted} ns within "
                             f"{timeout:g} s; going on", throttle_duration_sec=2.0)
-        if lockstep and sent:
-            self._wait_ack(sent[-1], timeout)
+        if lockstep:
+            samples = samples_played
         wall = time.monotonic() - started
         self.passes += 1
         span = (samples[-1].stamp_ns - samples[0].stamp_ns) / 1e9 if samples else 0.0
@@ -285,6 +297,31 @@ class BenchmarkPlayer(Node):
             + (f", {late_warnings} lockstep timeouts" if late_warnings else ""))
         return True
 
+    def _play_lockstep(self, samples: list[Sample], window: int, timeout: float) -> int:
+        """Lockstep pass driven by the roll_state callback (no thread hand-off per
+        sample); this thread only starts it and watches for timeouts. Returns the number
+        of timeouts, or -1 when interrupted."""
+        pass_ = _LockstepPass(self, samples, window)
+        with self._ack:
+            self._lockstep = pass_
+            pass_.pump()
+        timeouts = 0
+        try:
+            while not pass_.done.wait(0.05):
+                if self._stop.is_set() or self._restart.is_set():
+                    return -1
+                with self._ack:
+                    if time.monotonic() - pass_.progress > timeout and pass_.outstanding:
+                        timeouts += 1
+                        self.get_logger().warning(
+                            f"lockstep: no roll_state stamped {pass_.outstanding[0]} ns "
+                            f"within {timeout:g} s; going on", throttle_duration_sec=2.0)
+                        pass_.acknowledge(pass_.outstanding[0])
+        finally:
+            with self._ack:
+                self._lockstep = None
+        return timeouts
+
     def _wait_ack(self, stamp: int, timeout: float) -> bool:
         deadline = time.monotonic() + timeout
         with self._ack:
@@ -294,6 +331,43 @@ class BenchmarkPlayer(Node):
                     return self._acked_ns >= stamp
                 self._ack.wait(remaining)
         return True
+
+
+class _LockstepPass:
+    """State of one lockstep pass; every method runs under the player's lock."""
+
+    def __init__(self, player: BenchmarkPlayer, samples: list[Sample], window: int) -> None:
+        self._player = player
+        self._samples = samples
+        self._window = window
+        self._next = 0
+        self.outstanding: deque[int] = deque()  # driver stamps sent, not yet answered
+        self.progress = time.monotonic()
+        self.done = threading.Event()
+
+    def acknowledge(self, stamp: int) -> None:
+        while self.outstanding and self.outstanding[0] <= stamp:
+            self.outstanding.popleft()
+            self.progress = time.monotonic()
+        self.pump()
+
+    def pump(self) -> None:
+        pubs = self._player._pubs
+        clock = self._player._clock_pub
+        samples = self._samples
+        while self._next < len(samples):
+            sample = samples[self._next]
+            if sample.has_driver and len(self.outstanding) >= self._window:
+                return
+            if clock is not None:
+                clock.publish(ClockMsg(clock=ns_to_stamp(sample.stamp_ns)))
+            for key, msg in sample.messages:
+                pubs[key].publish(msg)
+            if sample.has_driver:
+                self.outstanding.append(sample.stamp_ns)
+            self._next += 1
+        if not self.outstanding:
+            self.done.set()
 
 
 def main(args: list[str] | None = None) -> None:

@@ -196,19 +196,30 @@ class OutputMessages:
             msg.header.frame_id = frame_id
 
     def fill(self, stamp_ns: int, ch: np.ndarray, pitch_rate: float, accel_x: float,
-             ) -> None:
-        """Fill every message from the channels ``ch`` (layout ``model14.CH_*``) at
-        ``stamp_ns``; ``accel_x`` is the longitudinal acceleration of the body, m/s^2."""
+             roll_state: bool = True, wheel_states: bool = True, imu: bool = True) -> None:
+        """Fill the messages (those whose flag is true) from the channels ``ch`` (layout
+        ``model14.CH_*``) at ``stamp_ns``; ``accel_x`` is the longitudinal acceleration
+        of the body, m/s^2."""
         sec, nanosec = divmod(int(stamp_ns), NS_PER_S)
-        roll_state, wheel_states, imu = self.roll_state, self.wheel_states, self.imu
-        for msg in (roll_state, wheel_states, imu):
-            msg.header.stamp.sec = sec
-            msg.header.stamp.nanosec = nanosec
         values = ch.tolist()
-        for name, index in _ROLL_ITEMS:
-            setattr(roll_state, name, values[index])
-        for name, start in _WHEEL_ITEMS:
-            setattr(wheel_states, name, ch[start:start + 4].copy())
+        if roll_state:
+            msg = self.roll_state
+            msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nanosec
+            for name, index in _ROLL_ITEMS:
+                setattr(msg, name, values[index])
+        if wheel_states:
+            wheels = self.wheel_states
+            wheels.header.stamp.sec, wheels.header.stamp.nanosec = sec, nanosec
+            for name, start in _WHEEL_ITEMS:
+                setattr(wheels, name, ch[start:start + 4].copy())
+        if not imu:
+            return
+        self._fill_imu(sec, nanosec, values, pitch_rate, accel_x)
+
+    def _fill_imu(self, sec: int, nanosec: int, values: list[float], pitch_rate: float,
+                  accel_x: float) -> None:
+        imu = self.imu
+        imu.header.stamp.sec, imu.header.stamp.nanosec = sec, nanosec
         roll, pitch = values[CH_ROLL_ANGLE], values[CH_PITCH_ANGLE]
         q = imu.orientation
         q.x, q.y, q.z, q.w = quaternion_from_euler(roll, pitch, values[CH_HEADING])

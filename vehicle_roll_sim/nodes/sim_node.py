@@ -472,14 +472,22 @@ class SimNode(Node):
 
     # ---------------------------------------------------------------------- outputs
     def _publish(self, stamp: int, ch: np.ndarray, pitch_rate: float, ax: float) -> None:
-        """Publish the outputs at ``stamp``; ``ax`` is du/dt, m/s^2."""
+        """Publish the outputs at ``stamp``; ``ax`` is du/dt, m/s^2. A topic without
+        subscribers is skipped (the count is DDS's matched count, so a late subscriber
+        gets every message from its match on)."""
         # body-frame longitudinal acceleration: du/dt - v r
         ax_body = float(ax) - float(ch[CH_LATERAL_SPEED]) * float(ch[CH_YAW_RATE])
         out = self._out
-        out.fill(stamp, ch, pitch_rate, ax_body)
-        self._roll_pub.publish(out.roll_state)
-        self._wheel_pub.publish(out.wheel_states)
-        self._imu_pub.publish(out.imu)
+        wanted = (self._roll_pub.get_subscription_count() > 0,
+                  self._wheel_pub.get_subscription_count() > 0,
+                  self._imu_pub.get_subscription_count() > 0)
+        out.fill(stamp, ch, pitch_rate, ax_body, *wanted)
+        if wanted[0]:
+            self._roll_pub.publish(out.roll_state)
+        if wanted[1]:
+            self._wheel_pub.publish(out.wheel_states)
+        if wanted[2]:
+            self._imu_pub.publish(out.imu)
 
     # --------------------------------------------------------------------- services
     def _effective(self, response: Any) -> None:
