@@ -105,12 +105,11 @@ def _load_setup(summary: dict[str, Any], results: Path) -> Any:
     if not config or not Path(config).is_file():
         raise ReportError(f"{results / 'summary.json'}: the tuning config '{config}' it names "
                           "is not there (the report rebuilds the benchmarks from it)")
-    overrides: dict[str, Path] = {}
-    for name in ("handling", "ride"):
+    def bag(name: str) -> Path | None:
         source = str(summary.get("benchmarks", {}).get(name, ""))
-        if source and Path(source).exists():
-            overrides[name] = Path(source)
-    return load_tuning_config(config, **overrides).setup
+        return Path(source) if source and Path(source).exists() else None
+
+    return load_tuning_config(config, handling=bag("handling"), ride=bag("ride")).setup
 
 
 def _simulate_case(setup: Any, case: Any, params: VehicleParameters,
