@@ -15,7 +15,7 @@ from rclpy.qos import QoSProfile
 from ros_helpers import REPO_ROOT, executable_command, ros_test_node, running_node
 
 from vehicle_roll_sim.bag import read_benchmark_bag
-from vehicle_roll_sim.engine import _input_columns, simulate
+from vehicle_roll_sim.engine import Stepper, _input_columns, simulate
 from vehicle_roll_sim.nodes.arb_controller_node import (
     DEFAULT_FRONT_SHARE,
     DEFAULT_KD,
@@ -24,7 +24,6 @@ from vehicle_roll_sim.nodes.arb_controller_node import (
     control_law,
 )
 from vehicle_roll_sim.nodes.conversions import ns_to_stamp
-from vehicle_roll_sim.nodes.stepping import PiecewiseStepper
 from vehicle_roll_sim.params import GRAVITY, VehicleParameters, load_vehicle_file
 from vehicle_roll_sim.series import InputSeries
 from vehicle_roll_sim_msgs.msg import AntiRollBarCommand, DriverInput, RollState
@@ -110,7 +109,7 @@ def closed_loop_offline(params: VehicleParameters) -> np.ndarray:
     protocol), integrated exactly as sim_node does."""
     benchmark = read_benchmark_bag(BAG)
     columns = _input_columns(benchmark.inputs)
-    stepper = PiecewiseStepper(params, initial_speed=float(benchmark.inputs.target_speed[0]))
+    stepper = Stepper(params, initial_speed=float(benchmark.inputs.target_speed[0]))
     command = (0.0, 0.0)
     roll = []
     for i, t in enumerate(benchmark.inputs.time):

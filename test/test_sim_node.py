@@ -287,7 +287,10 @@ def test_realtime_imu_and_clock(ros_domain_id: int, node_log_dir: Path) -> None:
     clocks = [stamp_to_ns(m.clock) for m in clock.messages]
     assert clocks == sorted(clocks) and np.all(np.diff(clocks) == 10_000_000)
     # with publish_clock the stamps are the simulation time that /clock carries
-    assert {stamp_to_ns(m.header.stamp) for m in states.messages} <= set(clocks)
+    # (the subscriptions matched at slightly different times: compare from the first clock)
+    stamps = [stamp_to_ns(m.header.stamp) for m in states.messages]
+    common = [s for s in stamps if clocks[0] <= s <= clocks[-1]]
+    assert len(common) >= 20 and set(common) <= set(clocks)
     assert states.messages[-1].longitudinal_speed == pytest.approx(10.0, abs=0.1)
 
 

@@ -78,12 +78,24 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu
 from std_msgs.msg import UInt64
 
-from vehicle_roll_sim.engine import DEFAULT_DT, MAX_DT, MIN_DT, MODELS, check_dt, simulate
+from vehicle_roll_sim.engine import (
+    DEFAULT_DT,
+    MAX_DT,
+    MIN_DT,
+    MODELS,
+    Stepper,
+    check_dt,
+    simulate,
+)
 from vehicle_roll_sim.errors import ParameterError, ScenarioError, SimulationDiverged
-from vehicle_roll_sim.model14 import CH_LATERAL_SPEED, CH_LONGITUDINAL_SPEED, CH_YAW_RATE
+from vehicle_roll_sim.model14 import (
+    CH_LATERAL_SPEED,
+    CH_LONGITUDINAL_SPEED,
+    CH_YAW_RATE,
+    PITCH_RATE,
+)
 from vehicle_roll_sim.nodes import conversions as conv
 from vehicle_roll_sim.nodes import parameters as prm
-from vehicle_roll_sim.nodes.stepping import PiecewiseStepper
 from vehicle_roll_sim.params import PARAMETER_NAMES, PARAMETER_SPECS, VehicleParameters
 from vehicle_roll_sim_msgs.msg import (
     AntiRollBarCommand,
@@ -115,7 +127,7 @@ CLOCK_QOS = QoSProfile(depth=10)
 class _Run:
     """One lockstep run: the stepper and the stamps it has processed."""
 
-    def __init__(self, stepper: PiecewiseStepper, first_ns: int) -> None:
+    def __init__(self, stepper: Stepper, first_ns: int) -> None:
         self.stepper = stepper
         self.first_ns = first_ns
         self.prev_ns: int | None = None
@@ -196,7 +208,7 @@ class SimNode(Node):
         # realtime state
         self._row = conv.neutral_row(self._initial_speed)
         self._row_changed = False
-        self._rt_stepper: PiecewiseStepper | None = None
+        self._rt_stepper: Stepper | None = None
         self._rt_tick = 0
         self._rt_prev_u = math.nan
 
@@ -405,7 +417,7 @@ class SimNode(Node):
             if run is not None and epoch != self._run_epoch:
                 self.get_logger().info("lockstep: input stamps started again: new run")
             try:
-                stepper = PiecewiseStepper(self._params, model=self._model, dt=self._dt,
+                stepper = Stepper(self._params, model=self._model, dt=self._dt,
                                            initial_speed=float(driver[3]))
             except ScenarioError as err:
                 self.get_logger().error(f"lockstep: cannot start a run: {err}")
@@ -432,13 +444,13 @@ class SimNode(Node):
         ax = ((ch[CH_LONGITUDINAL_SPEED] - run.prev_u) / dt_out
               if run.prev_ns is not None and dt_out > 0.0 else 0.0)
         run.prev_ns, run.prev_t, run.prev_u = stamp, t, float(ch[CH_LONGITUDINAL_SPEED])
-        self._publish(stamp, ch, run.stepper.pitch_rate, ax)
+        self._publish(stamp, ch, float(run.stepper.state[PITCH_RATE]), ax)
         if self._clock_pub is not None:
             self._clock_pub.publish(ClockMsg(clock=conv.ns_to_stamp(stamp)))
 
     # --------------------------------------------------------------------- realtime
     def _reset_realtime(self) -> None:
-        self._rt_stepper = PiecewiseStepper(self._params, model=self._model, dt=self._dt,
+        self._rt_stepper = Stepper(self._params, model=self._model, dt=self._dt,
                                             initial_speed=self._initial_speed)
         self._row = conv.neutral_row(self._initial_speed)
         self._row_changed = False
@@ -468,7 +480,7 @@ class SimNode(Node):
             self._clock_pub.publish(ClockMsg(clock=conv.ns_to_stamp(stamp)))
         else:
             stamp = self.get_clock().now().nanoseconds
-        self._publish(stamp, ch, stepper.pitch_rate, ax)
+        self._publish(stamp, ch, float(stepper.state[PITCH_RATE]), ax)
 
     # ---------------------------------------------------------------------- outputs
     def _publish(self, stamp: int, ch: np.ndarray, pitch_rate: float, ax: float) -> None:
