@@ -45,6 +45,7 @@ setup(
             "benchmark_player_node = vehicle_roll_sim.nodes.benchmark_player_node:main",
             "arb_controller_node = vehicle_roll_sim.nodes.arb_controller_node:main",
             "recorder_node = vehicle_roll_sim.nodes.recorder:main",
+            "tuner_node = vehicle_roll_sim.nodes.tuner_node:main",
             "vrs = vehicle_roll_sim.cli:main",
         ],
     },
