@@ -285,7 +285,10 @@ def test_realtime_imu_and_clock(ros_domain_id: int, node_log_dir: Path) -> None:
     assert last.orientation.w == pytest.approx(1.0, abs=1e-3)
     assert list(last.orientation_covariance) == [0.0] * 9
     clocks = [stamp_to_ns(m.clock) for m in clock.messages]
-    assert clocks == sorted(clocks) and np.all(np.diff(clocks) == 10_000_000)
+    steps = np.diff(clocks)
+    # whole periods (a late timer tick is caught up rather than letting the time drift)
+    assert np.all(steps > 0) and np.all(steps % 10_000_000 == 0)
+    assert np.median(steps) == 10_000_000
     # with publish_clock the stamps are the simulation time that /clock carries
     # (the subscriptions matched at slightly different times: compare from the first clock)
     stamps = [stamp_to_ns(m.header.stamp) for m in states.messages]

@@ -27,11 +27,12 @@ in force.
 Modes:
 
 * realtime: a ROS timer at ``publish_rate`` (node clock, or the steady clock when the
-  node publishes ``/clock`` itself) advances the model by one period in fixed steps of
-  ``dt`` from the latest inputs, held constant (zero-order hold), and publishes the
-  outputs stamped with the node's clock, or with the simulation time when
-  ``publish_clock`` is true (then ``/clock`` carries that time, starting at 0 at each
-  reset).
+  node publishes ``/clock`` itself) advances the model in fixed steps of ``dt`` from the
+  latest inputs, held constant (zero-order hold), to the time elapsed since the reset in
+  whole periods (a late timer tick is caught up: simulation time never drifts from the
+  clock), and publishes the outputs stamped with the time the state belongs to: reset
+  time + simulation time on the node's clock, or the simulation time itself when
+  ``publish_clock`` is true (then ``/clock`` carries it, starting at 0 at each reset).
 * lockstep: the model advances exactly to each input stamp and the outputs carry that
   stamp (deterministic replay). Protocol (the benchmark player follows it): for every
   sample the publisher sends ``road_input`` (stamp t), then ``driver_input`` (stamp t).
@@ -219,9 +220,11 @@ class SimNode(Node):
         self.create_service(RunScenario, "~/run_scenario", self._on_run_scenario)
 
         if self._mode == "realtime":
+            # with publish_clock the node makes the time itself, from the steady clock
+            self._rt_clock = (Clock(clock_type=ClockType.STEADY_TIME) if self._publish_clock
+                              else self.get_clock())
             self._reset_realtime()
-            clock = Clock(clock_type=ClockType.STEADY_TIME) if self._publish_clock else None
-            self.create_timer(1.0 / self._publish_rate, self._on_tick, clock=clock)
+            self.create_timer(1.0 / self._publish_rate, self._on_tick, clock=self._rt_clock)
         else:
             self.create_timer(0.05, self._drain)
         self.get_logger().info(
@@ -451,35 +454,48 @@ class SimNode(Node):
     # --------------------------------------------------------------------- realtime
     def _reset_realtime(self) -> None:
         self._rt_stepper = Stepper(self._params, model=self._model, dt=self._dt,
-                                            initial_speed=self._initial_speed)
+                                   initial_speed=self._initial_speed)
         self._row = conv.neutral_row(self._initial_speed)
         self._row_changed = False
         self._rt_stepper.advance_to(0.0, self._row)
         self._rt_tick = 0
         self._rt_prev_u = self._initial_speed
+        self._rt_start_ns = self._rt_clock.now().nanoseconds
 
     def _on_tick(self) -> None:
+        """One real-time period: advance to the time elapsed since the reset (in whole
+        periods, so a late or missed timer tick is caught up, never drifts) and publish
+        the state stamped with the time it belongs to."""
         stepper = self._rt_stepper
         assert stepper is not None
         period = 1.0 / self._publish_rate
+        elapsed = (self._rt_clock.now().nanoseconds - self._rt_start_ns) / 1e9
+        tick = int(round(elapsed / period))
+        if tick <= self._rt_tick:
+            if elapsed < 0.0:  # the clock went backwards (e.g. a replayed /clock)
+                self._rt_start_ns = self._rt_clock.now().nanoseconds - int(
+                    round(self._rt_tick * period * 1e9))
+            return
+        t_prev = self._rt_tick * period
         try:
             if self._row_changed:  # zero-order hold: the new inputs from now on
                 stepper.advance_to(stepper.time, self._row)
                 self._row_changed = False
-            self._rt_tick += 1
-            t = self._rt_tick * period
+            self._rt_tick = tick
+            t = tick * period
             ch = stepper.advance_to(t, self._row)
         except SimulationDiverged as err:
             self.get_logger().error(f"realtime run diverged; reset to equilibrium: {err}")
             self._reset_realtime()
             return
-        ax = (ch[CH_LONGITUDINAL_SPEED] - self._rt_prev_u) / period
+        ax = (ch[CH_LONGITUDINAL_SPEED] - self._rt_prev_u) / (t - t_prev)
         self._rt_prev_u = float(ch[CH_LONGITUDINAL_SPEED])
+        sim_ns = int(round(t * 1e9))
         if self._clock_pub is not None:
-            stamp = int(round(t * 1e9))
+            stamp = sim_ns
             self._clock_pub.publish(ClockMsg(clock=conv.ns_to_stamp(stamp)))
         else:
-            stamp = self.get_clock().now().nanoseconds
+            stamp = self._rt_start_ns + sim_ns
         self._publish(stamp, ch, float(stepper.state[PITCH_RATE]), ax)
 
     # ---------------------------------------------------------------------- outputs
