@@ -90,6 +90,10 @@ def resolve_config(value: str) -> Path:
     return path  # load_tuning_config names it as missing
 
 
+def _first_line(err: Exception) -> str:
+    return str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+
+
 def parameter_problem(name: str, value: Any) -> str:
     """Why a parameter value is refused ('' when it is fine)."""
     if name in ("config", "out_dir") and not str(value).strip():
@@ -107,14 +111,16 @@ def parameter_problem(name: str, value: Any) -> str:
             try:
                 validate_namespace(namespace)
             except Exception as err:  # rclpy's InvalidNamespaceException
-                return f"parameter 'sim_namespaces': {namespace!r} is not a namespace ({err})"
+                return (f"parameter 'sim_namespaces': {namespace!r} is not a namespace "
+                        f"({_first_line(err)})")
         if len(set(names)) != len(names):
             return "parameter 'sim_namespaces' names a namespace twice"
     if name == "sim_node_name":
         try:
             validate_node_name(value)
         except Exception as err:  # rclpy's InvalidNodeNameException
-            return f"parameter 'sim_node_name': {value!r} is not a node name ({err})"
+            return (f"parameter 'sim_node_name': {value!r} is not a node name "
+                    f"({_first_line(err)})")
     if name in TIMEOUTS:
         _default, low, high, _text = TIMEOUTS[name]
         if not (math.isfinite(value) and low <= value <= high):
