@@ -180,6 +180,10 @@ BENCHMARKS: dict[str, Callable[[], dict[str, Any]]] = {
     "node_reset_run_scenario": _node_benchmark("node_reset_run_scenario"),
     "node_realtime_jitter": _node_benchmark("node_realtime_jitter"),
     "node_player_throughput": _node_benchmark("node_player_throughput"),
+    # tuner_node with two sim nodes (processes over DDS); imported when it runs
+    "tuner_node_paper_scale": lambda: __import__(
+        "vehicle_roll_sim.nodes.tuner_bench",
+        fromlist=["bench_tuner_node_paper_scale"]).bench_tuner_node_paper_scale(),
 }
 
 #: Targets (issue text); ``vrs bench`` prints each number against its target.
