@@ -47,13 +47,14 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.qos import QoSProfile
+from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
 
 from vehicle_roll_sim import bag as bagio
 from vehicle_roll_sim.errors import BagError
 from vehicle_roll_sim.nodes import parameters as prm
-from vehicle_roll_sim.nodes.conversions import ns_to_stamp, stamp_to_ns
+from vehicle_roll_sim.nodes.conversions import ns_to_stamp, stamp_of_cdr, stamp_to_ns
 from vehicle_roll_sim.nodes.sim_node import INPUT_QOS
 from vehicle_roll_sim_msgs.msg import DriverInput, RoadInput, RollState
 
@@ -110,7 +111,8 @@ def load_samples(path: str | Path) -> list[Sample]:
         key, msg = _convert(topic, decoded)
         stamp = stamp_to_ns(msg.header.stamp)
         sample = by_stamp.setdefault(stamp, Sample(stamp))
-        sample.messages.append((key, msg))
+        # serialised once here: publishing bytes skips the conversion per message
+        sample.messages.append((key, serialize_message(msg)))
         sample.has_driver = sample.has_driver or key == "driver_input"
     samples = [by_stamp[s] for s in sorted(by_stamp)]
     for sample in samples:
@@ -161,7 +163,7 @@ class BenchmarkPlayer(Node):
         self._ack = threading.Condition()
         self._lockstep: _LockstepPass | None = None
         self.create_subscription(RollState, "roll_state", self._on_roll_state,
-                                 QoSProfile(depth=100))
+                                 QoSProfile(depth=100), raw=True)
         self.create_service(Trigger, "~/restart", self._on_restart)
         self._stop = threading.Event()
         self._restart = threading.Event()
@@ -175,8 +177,10 @@ class BenchmarkPlayer(Node):
         self._thread.start()
 
     # -------------------------------------------------------------------- callbacks
-    def _on_roll_state(self, msg: RollState) -> None:
-        stamp = stamp_to_ns(msg.header.stamp)
+    def _on_roll_state(self, data: bytes) -> None:
+        stamp = stamp_of_cdr(data)
+        if stamp is None:
+            stamp = stamp_to_ns(deserialize_message(data, RollState).header.stamp)
         with self._ack:
             if stamp > self._acked_ns:
                 self._acked_ns = stamp

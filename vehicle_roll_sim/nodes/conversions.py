@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import array
 import math
+import struct
 from typing import Any
 
 import numpy as np
@@ -39,7 +40,7 @@ from vehicle_roll_sim.model14 import (
     WHEEL_STATE_CHANNELS,
 )
 from vehicle_roll_sim.params import GRAVITY
-from vehicle_roll_sim.series import InputSeries
+from vehicle_roll_sim.series import ROLL_FIELDS, InputSeries
 from vehicle_roll_sim_msgs.msg import RollState, WheelStates
 
 NS_PER_S = 1_000_000_000
@@ -53,6 +54,7 @@ MAX_ROAD_HEIGHT = 1.0  # m
 MAX_ROLL_MOMENT = 1.0e6  # N m
 
 _ROLL_ITEMS = tuple(ROLL_STATE_CHANNELS.items())
+_ROLL_INDEX = np.array([ROLL_STATE_CHANNELS[name] for name in ROLL_FIELDS])
 _WHEEL_ITEMS = tuple(WHEEL_STATE_CHANNELS.items())
 
 
@@ -68,6 +70,55 @@ def ns_to_stamp(ns: int) -> Time:
 
 def make_header(stamp_ns: int, frame_id: str) -> Header:
     return Header(stamp=ns_to_stamp(stamp_ns), frame_id=frame_id)
+
+
+# --------------------------------------------------------------------------------- CDR
+# The simulator's hot path reads its inputs and writes roll_state as raw CDR (what DDS
+# carries: a 4-byte encapsulation header, then the fields, each aligned to its size
+# relative to the payload start). That skips building Python message objects for every
+# sample. Only plain CDR (XCDR1, little or big endian: what rmw_fastrtps and
+# rmw_cyclonedds send) is parsed here; anything else goes through rclpy's deserializer.
+_CDR_LE = b"\x00\x01\x00\x00"
+
+
+def parse_stamped_doubles(data: bytes, count: int) -> tuple[int, tuple[float, ...]] | None:
+    """(stamp ns, the ``count`` float64 fields after the header) of a CDR message whose
+    fields are ``std_msgs/Header header`` then ``count`` float64 values; None when the
+    encoding is not plain CDR or the data is too short."""
+    if len(data) < 16 or data[0] != 0 or data[1] > 1:
+        return None
+    order = "<" if data[1] == 1 else ">"
+    sec, nanosec, length = struct.unpack_from(order + "iII", data, 4)
+    offset = (8 + 4 + length + 7) & ~7  # payload offset of the first float64
+    if 4 + offset + 8 * count > len(data):
+        return None
+    return (sec * NS_PER_S + nanosec,
+            struct.unpack_from(f"{order}{count}d", data, 4 + offset))
+
+
+def stamp_of_cdr(data: bytes) -> int | None:
+    """Header stamp (ns) of a plain-CDR message that starts with a std_msgs/Header."""
+    if len(data) < 12 or data[0] != 0 or data[1] > 1:
+        return None
+    sec, nanosec = struct.unpack_from("<iI" if data[1] == 1 else ">iI", data, 4)
+    return sec * NS_PER_S + nanosec
+
+
+class RollStateWriter:
+    """Serialises RollState messages (little-endian CDR) straight from the channels."""
+
+    def __init__(self, frame_id: str) -> None:
+        self.set_frame_id(frame_id)
+
+    def set_frame_id(self, frame_id: str) -> None:
+        text = frame_id.encode("utf-8") + b"\x00"
+        pad = (-(12 + len(text))) % 8
+        self._middle = struct.pack("<I", len(text)) + text + b"\x00" * pad
+
+    def serialise(self, stamp_ns: int, ch: np.ndarray) -> bytes:
+        sec, nanosec = divmod(int(stamp_ns), NS_PER_S)
+        return b"".join((_CDR_LE, struct.pack("<iI", sec, nanosec), self._middle,
+                         np.ascontiguousarray(ch[_ROLL_INDEX], dtype="<f8").tobytes()))
 
 
 # ------------------------------------------------------------------------------ inputs
@@ -94,23 +145,30 @@ def _bad(name: str, value: float, limit: float, unit: str, *, nan_ok: bool = Fal
 
 def driver_input_problem(msg: Any) -> str:
     """Why a DriverInput message is unusable ('' when it is fine)."""
-    speed = float(msg.target_speed)
+    return driver_values_problem((msg.steering_wheel_angle, msg.road_wheel_angle_fl,
+                                  msg.road_wheel_angle_fr, msg.target_speed,
+                                  msg.drive_torque))
+
+
+def driver_values_problem(values: tuple[float, ...]) -> str:
+    """Like :func:`driver_input_problem`, for (steering wheel angle, road wheel angle fl,
+    fr, target speed, drive torque)."""
+    steering, rwa_fl, rwa_fr, speed, torque = (float(v) for v in values)
     if not math.isfinite(speed):
         return f"target_speed = {speed!r} is not finite"
     if not 0.0 <= speed <= MAX_TARGET_SPEED:
         return f"target_speed = {speed:g} m/s is outside [0, {MAX_TARGET_SPEED:g}] m/s"
-    return (_bad("steering_wheel_angle", float(msg.steering_wheel_angle),
-                 MAX_STEERING_WHEEL_ANGLE, "rad")
-            or _bad("road_wheel_angle_fl", float(msg.road_wheel_angle_fl),
-                    MAX_ROAD_WHEEL_ANGLE, "rad", nan_ok=True)
-            or _bad("road_wheel_angle_fr", float(msg.road_wheel_angle_fr),
-                    MAX_ROAD_WHEEL_ANGLE, "rad", nan_ok=True)
-            or _bad("drive_torque", float(msg.drive_torque), MAX_DRIVE_TORQUE, "N m",
-                    nan_ok=True))
+    return (_bad("steering_wheel_angle", steering, MAX_STEERING_WHEEL_ANGLE, "rad")
+            or _bad("road_wheel_angle_fl", rwa_fl, MAX_ROAD_WHEEL_ANGLE, "rad", nan_ok=True)
+            or _bad("road_wheel_angle_fr", rwa_fr, MAX_ROAD_WHEEL_ANGLE, "rad", nan_ok=True)
+            or _bad("drive_torque", torque, MAX_DRIVE_TORQUE, "N m", nan_ok=True))
 
 
 def road_input_problem(msg: Any) -> str:
-    heights = msg.height
+    return road_values_problem(tuple(msg.height))
+
+
+def road_values_problem(heights: tuple[float, ...]) -> str:
     if len(heights) != 4:
         return f"height has {len(heights)} values, expected 4"
     for wheel, value in zip(("fl", "fr", "rl", "rr"), heights, strict=True):

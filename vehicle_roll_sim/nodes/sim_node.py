@@ -75,6 +75,7 @@ from rclpy.qos import (
     QoSProfile,
     ReliabilityPolicy,
 )
+from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu
 from std_msgs.msg import UInt64
@@ -188,6 +189,7 @@ class SimNode(Node):
         self._clock_pub = (self.create_publisher(ClockMsg, "/clock", CLOCK_QOS)
                            if self._publish_clock else None)
         self._out = conv.OutputMessages(self._frame_id)
+        self._roll_writer = conv.RollStateWriter(self._frame_id)
         self.dropped_inputs = 0
         self._publish_dropped()
 
@@ -213,8 +215,11 @@ class SimNode(Node):
         self._rt_tick = 0
         self._rt_prev_u = math.nan
 
-        self.create_subscription(DriverInput, "driver_input", self._on_driver, INPUT_QOS)
-        self.create_subscription(RoadInput, "road_input", self._on_road, INPUT_QOS)
+        # inputs as raw CDR: parsed with struct, no Python message objects per sample
+        self.create_subscription(DriverInput, "driver_input", self._on_driver_raw, INPUT_QOS,
+                                 raw=True)
+        self.create_subscription(RoadInput, "road_input", self._on_road_raw, INPUT_QOS,
+                                 raw=True)
         self.create_subscription(AntiRollBarCommand, "arb_command", self._on_arb, INPUT_QOS)
         self.create_service(ResetSimulation, "~/reset", self._on_reset)
         self.create_service(RunScenario, "~/run_scenario", self._on_run_scenario)
@@ -271,6 +276,7 @@ class SimNode(Node):
         if "frame_id" in changes:
             self._frame_id = str(changes["frame_id"])
             self._out.set_frame_id(self._frame_id)
+            self._roll_writer.set_frame_id(self._frame_id)
         return prm.accept()
 
     # ------------------------------------------------------------------- bad inputs
@@ -285,16 +291,31 @@ class SimNode(Node):
         self._dropped_pub.publish(UInt64(data=self.dropped_inputs))
 
     # ----------------------------------------------------------------------- inputs
-    def _on_driver(self, msg: DriverInput) -> None:
-        problem = conv.driver_input_problem(msg)
+    def _on_driver_raw(self, data: bytes) -> None:
+        parsed = conv.parse_stamped_doubles(data, 5)
+        if parsed is None:  # not plain CDR: let rclpy decode it
+            msg = deserialize_message(data, DriverInput)
+            parsed = (conv.stamp_to_ns(msg.header.stamp), (
+                msg.steering_wheel_angle, msg.road_wheel_angle_fl, msg.road_wheel_angle_fr,
+                msg.target_speed, msg.drive_torque))
+        self._on_driver(*parsed)
+
+    def _on_road_raw(self, data: bytes) -> None:
+        parsed = conv.parse_stamped_doubles(data, 4)
+        if parsed is None:
+            msg = deserialize_message(data, RoadInput)
+            parsed = (conv.stamp_to_ns(msg.header.stamp), tuple(float(h) for h in msg.height))
+        self._on_road(*parsed)
+
+    def _on_driver(self, stamp: int, values: tuple[float, ...]) -> None:
+        problem = conv.driver_values_problem(values)
         if problem:
             self._drop("driver_input", problem)
             return
         if self._mode == "realtime":
-            conv.set_driver(self._row, msg)
+            self._row[0:5] = values
             self._row_changed = True
             return
-        stamp = conv.stamp_to_ns(msg.header.stamp)
         if self._last_driver_ns is None or stamp <= self._last_driver_ns:
             if self._last_driver_ns is not None:
                 self._driver_epoch += 1  # the stamps started again: a new run
@@ -303,22 +324,18 @@ class SimNode(Node):
         if len(self._pending) >= MAX_PENDING:
             self._pending.popleft()
             self._drop("a waiting lockstep sample", f"more than {MAX_PENDING} waiting")
-        self._pending.append((self._driver_epoch, stamp, (
-            msg.steering_wheel_angle, msg.road_wheel_angle_fl, msg.road_wheel_angle_fr,
-            msg.target_speed, msg.drive_torque)))
+        self._pending.append((self._driver_epoch, stamp, values))
         self._drain()
 
-    def _on_road(self, msg: RoadInput) -> None:
-        problem = conv.road_input_problem(msg)
+    def _on_road(self, stamp: int, heights: tuple[float, ...]) -> None:
+        problem = conv.road_values_problem(heights)
         if problem:
             self._drop("road_input", problem)
             return
-        heights = tuple(float(h) for h in msg.height)
         if self._mode == "realtime":
             conv.set_road(self._row, heights)
             self._row_changed = True
             return
-        stamp = conv.stamp_to_ns(msg.header.stamp)
         if self._last_road_ns is None or stamp <= self._last_road_ns:
             # a road stream starts: it belongs to the driver stream that starts with the
             # same stamp (the current one when its driver_input came first, else the next)
@@ -509,9 +526,9 @@ class SimNode(Node):
         wanted = (self._roll_pub.get_subscription_count() > 0,
                   self._wheel_pub.get_subscription_count() > 0,
                   self._imu_pub.get_subscription_count() > 0)
-        out.fill(stamp, ch, pitch_rate, ax_body, *wanted)
+        out.fill(stamp, ch, pitch_rate, ax_body, False, wanted[1], wanted[2])
         if wanted[0]:
-            self._roll_pub.publish(out.roll_state)
+            self._roll_pub.publish(self._roll_writer.serialise(stamp, ch))
         if wanted[1]:
             self._wheel_pub.publish(out.wheel_states)
         if wanted[2]:
