@@ -328,3 +328,20 @@ def test_repeated_resets_do_not_leak(lockstep_sim: tuple[NodeProcess, RosTestNod
     print(f"reset + run_scenario (2 s): first 100 {first * 1e3:.2f} ms, last 100 "
           f"{last * 1e3:.2f} ms; RSS growth {growth / 2**20:.2f} MB")
     assert last < 1.5 * first + 0.002, (first, last)
+
+
+@pytest.mark.parametrize(("override", "named"), [
+    ("roll_stiffness:=-1.0", "roll_stiffness"),
+    ("cg_to_front_axle:=3.0", "cg_to_front_axle"),
+    ("model:=7dof", "model"),
+    ("dt:=1e-7", "dt"),
+])
+def test_bad_start_parameters_exit_with_one_line(override: str, named: str,
+                                                 ros_domain_id: int, node_log_dir: Path
+                                                 ) -> None:
+    with running_node(_sim("lockstep", override), domain_id=ros_domain_id,
+                      log_dir=node_log_dir, ok_returncodes=(2,)) as proc:
+        assert proc.wait_exit(30.0) == 2
+    lines = [line for line in proc.log_text().splitlines() if "error" in line.lower()]
+    assert lines and named in lines[-1], proc.log_text()
+    assert "Traceback" not in proc.log_text()

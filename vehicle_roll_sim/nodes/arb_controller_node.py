@@ -28,14 +28,17 @@ publishes zero moments, to compare passive and active runs without restarting).
 from __future__ import annotations
 
 import math
+import sys
 from typing import Any
 
 import rclpy
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
+from vehicle_roll_sim.errors import VrsError
 from vehicle_roll_sim.nodes import parameters as prm
 from vehicle_roll_sim.nodes.sim_node import INPUT_QOS
 from vehicle_roll_sim_msgs.msg import AntiRollBarCommand, RollState
@@ -123,6 +126,9 @@ def main(args: list[str] | None = None) -> None:
             rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except (VrsError, ParameterException) as err:  # bad parameters or bag: one clear line
+        sys.stderr.write(f"arb_controller_node: error: {err}\n")
+        raise SystemExit(2) from None
 
 
 if __name__ == "__main__":

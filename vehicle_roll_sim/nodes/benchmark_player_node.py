@@ -35,6 +35,7 @@ restart) until it is stopped.
 from __future__ import annotations
 
 import math
+import sys
 import threading
 import time
 from collections import deque
@@ -43,6 +44,7 @@ from pathlib import Path
 from typing import Any
 
 import rclpy
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.publisher import Publisher
@@ -52,7 +54,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
 
 from vehicle_roll_sim import bag as bagio
-from vehicle_roll_sim.errors import BagError
+from vehicle_roll_sim.errors import BagError, VrsError
 from vehicle_roll_sim.nodes import parameters as prm
 from vehicle_roll_sim.nodes.conversions import ns_to_stamp, stamp_of_cdr, stamp_to_ns
 from vehicle_roll_sim.nodes.sim_node import INPUT_QOS
@@ -384,6 +386,9 @@ def main(args: list[str] | None = None) -> None:
                 node.stop()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except (VrsError, ParameterException) as err:  # bad parameters or bag: one clear line
+        sys.stderr.write(f"benchmark_player_node: error: {err}\n")
+        raise SystemExit(2) from None
 
 
 if __name__ == "__main__":

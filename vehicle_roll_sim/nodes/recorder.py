@@ -105,10 +105,9 @@ class RecorderNode(Node):
         types: dict[str, str] = {}
         unknown = []
         for name in names:
-            if name in KNOWN_TYPES:
-                types[name] = KNOWN_TYPES[name]
-            elif name.lstrip("/").split("/")[-1] in KNOWN_TYPES and not name.startswith("/"):
-                types[name] = KNOWN_TYPES[name.split("/")[-1]]
+            known = [k for k in KNOWN_TYPES if name == k or name.endswith("/" + k.lstrip("/"))]
+            if known:  # e.g. roll_state, car1/roll_state, /car1/benchmark/roll_state
+                types[name] = KNOWN_TYPES[max(known, key=len)]
             else:
                 unknown.append(name)
         deadline = time.monotonic() + timeout

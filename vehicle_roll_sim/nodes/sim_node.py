@@ -58,6 +58,7 @@ Bad input messages (non-finite, or outside the plausibility limits of
 from __future__ import annotations
 
 import math
+import sys
 import time
 from collections import deque
 from typing import Any
@@ -66,6 +67,7 @@ import numpy as np
 import rclpy
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -89,7 +91,7 @@ from vehicle_roll_sim.engine import (
     check_dt,
     simulate,
 )
-from vehicle_roll_sim.errors import ParameterError, ScenarioError, SimulationDiverged
+from vehicle_roll_sim.errors import ParameterError, ScenarioError, SimulationDiverged, VrsError
 from vehicle_roll_sim.model14 import (
     CH_LATERAL_SPEED,
     CH_LONGITUDINAL_SPEED,
@@ -641,6 +643,9 @@ def main(args: list[str] | None = None) -> None:
             rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except (VrsError, ParameterException) as err:  # bad parameters or bag: one clear line
+        sys.stderr.write(f"sim_node: error: {err}\n")
+        raise SystemExit(2) from None
 
 
 if __name__ == "__main__":
