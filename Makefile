@@ -36,10 +36,12 @@ bench: setup
 	@mv results/bench.json.tmp results/bench.json
 	@cat results/bench.json
 
-# The models through the paper's two tests: CSVs and roll plots in results/.
+# The whole pipeline through ROS on the bundled benchmark: simulate, tune with two sim
+# nodes and a tuner node, replay and record, CarSim section, results/report.html.
+# FULL=1 runs the paper's 500 generations.
 demo: setup
 	@mkdir -p results
-	@$(IN_ENV) python -m vehicle_roll_sim.demo_models --out results
+	@$(IN_ENV) python -m vehicle_roll_sim.demo --out results
 
 lock: setup
 	@bash scripts/setup.sh lock
