@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from rclpy.duration import Duration
 from rclpy.qos import QoSProfile
 from ros_helpers import REPO_ROOT, executable_command, module_command, ros_test_node, running_node
 from sensor_msgs.msg import Imu
@@ -77,6 +78,10 @@ def test_recording_survives_signal(how: str, ros_domain_id: int, node_log_dir: P
             rt.wait_for(lambda: all(p.get_subscription_count() > 0
                                     for p in publishers.values()), 15.0, "the recorder")
             _send(rt, publishers)
+            # "sent" = delivered to the recorder's DDS reader (acknowledged); what it has
+            # not yet taken from there is what a clean stop must still write
+            for publisher in publishers.values():
+                assert publisher.wait_for_all_acked(Duration(seconds=10))
             if how == "vrs_sigint":
                 recorder.stop()  # SIGINT, right after the last message
             else:

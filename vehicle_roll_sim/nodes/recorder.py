@@ -9,7 +9,7 @@ is its reception time on the node's clock. The result reads back with rosbags, t
 library and ``ros2 bag play``.
 
 Stopping: SIGINT or SIGTERM stops taking new work, then takes what has already arrived
-(until nothing more comes for 0.2 s, at most 2 s), closes the bag (metadata.yaml and the
+(until nothing more comes for 0.3 s, at most 3 s), closes the bag (metadata.yaml and the
 MCAP summary) and exits with code 0. Topics are given by name relative to the node's
 namespace (``roll_state``) or absolute (``/clock``); a topic whose type is not one of
 :data:`KNOWN_TYPES` is looked up in the ROS graph (waiting at most ``type_timeout`` s).
@@ -43,8 +43,8 @@ from vehicle_roll_sim.nodes.recorder_topics import DEFAULT_TOPICS, KNOWN_TYPES
 NODE_NAME = "recorder_node"
 RECORD_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                         reliability=ReliabilityPolicy.RELIABLE)
-DRAIN_QUIET_S = 0.2
-DRAIN_MAX_S = 2.0
+DRAIN_QUIET_S = 0.3
+DRAIN_MAX_S = 3.0
 
 def message_class(type_name: str) -> Any:
     """``pkg/msg/Name`` -> the Python message class."""
