@@ -228,7 +228,7 @@ def bench_lockstep_replay(*, duration: float = 10.0) -> dict[str, float]:
     out: dict[str, float] = {}
     with tempfile.TemporaryDirectory() as tmp, domain_lease() as domain:
         bag = make_input_bag(Path(tmp) / "bag_1khz", rate_hz=1000.0, duration=duration)
-        for window in (1, 20):
+        for window in (1, 100):
             with processes() as procs:
                 sim = Proc(node_command("sim_node", "-p", "mode:=lockstep"), domain,
                            Path(tmp) / f"sim{window}.log")
@@ -290,10 +290,24 @@ def bench_reset_run_scenario(*, repeats: int = 50) -> dict[str, float]:
             "reset_run_scenario_best_ms": float(arr.min())}
 
 
+def sleep_loop_jitter(seconds: float = 3.0, period: float = 0.01) -> float:
+    """p99 of |period - 10 ms| of a plain ``time.sleep`` loop in this process: what the
+    machine itself allows (a VM on a shared host is descheduled now and then)."""
+    times = []
+    start = time.monotonic()
+    for n in range(1, int(seconds / period) + 1):
+        delay = start + n * period - time.monotonic()
+        if delay > 0.0:
+            time.sleep(delay)
+        times.append(time.monotonic())
+    return float(np.percentile(np.abs(np.diff(times) - period), 99) * 1e3)
+
+
 def bench_realtime_jitter(*, seconds: float = 10.0) -> dict[str, float]:
-    """Realtime mode at 100 Hz: p99 of |period - 10 ms|, from the header stamps (the
-    node's publish times) and from the arrival times at a subscriber in another
-    process."""
+    """Realtime mode at 100 Hz, seen by a subscriber in another process: p99 of
+    |arrival period - 10 ms|; the share of stamps more than one period apart (timer ticks
+    the node had to catch up); and the same p99 for a plain sleep loop (the machine's
+    own scheduling noise) for comparison."""
     from rclpy.qos import QoSProfile
 
     from vehicle_roll_sim_msgs.msg import RollState
@@ -318,12 +332,13 @@ def bench_realtime_jitter(*, seconds: float = 10.0) -> dict[str, float]:
             arrivals.clear()
             time.sleep(seconds)
     period = 0.01
-    stamp_err = np.abs(np.diff(np.array(stamps)) / 1e9 - period) * 1e3
+    steps = np.diff(np.array(stamps))
     arrival_err = np.abs(np.diff(np.array(arrivals)) - period) * 1e3
-    return {"realtime_100hz_p99_period_error_ms": float(np.percentile(stamp_err, 99)),
-            "realtime_100hz_max_period_error_ms": float(stamp_err.max()),
-            "realtime_100hz_p99_arrival_error_ms": float(np.percentile(arrival_err, 99)),
-            "realtime_100hz_messages": float(len(stamps))}
+    return {"realtime_100hz_p99_period_error_ms": float(np.percentile(arrival_err, 99)),
+            "realtime_100hz_median_period_error_ms": float(np.median(arrival_err)),
+            "realtime_100hz_caught_up_fraction": float(np.mean(steps > 10_000_000)),
+            "realtime_100hz_messages_per_s": float(len(stamps)) / seconds,
+            "sleep_loop_100hz_p99_error_ms": sleep_loop_jitter()}
 
 
 def bench_player_throughput(*, duration: float = 10.0) -> dict[str, float]:
