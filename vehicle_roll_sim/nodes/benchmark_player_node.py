@@ -62,6 +62,7 @@ from vehicle_roll_sim_msgs.msg import DriverInput, RoadInput, RollState
 
 NODE_NAME = "benchmark_player_node"
 SETTLE_S = 0.5  # after the subscribers appear, so that their graph sees us as well
+LOCKSTEP_DISCOVERY_S = 2.0  # rate 0: how long to look for the simulator's roll_state
 
 
 @dataclass
@@ -222,6 +223,13 @@ class BenchmarkPlayer(Node):
                 return
             if self._stop.wait(0.02):
                 return
+        # rate 0 plays in lockstep with a simulator: another subscriber (a recorder) may be
+        # discovered first, so wait for the simulator's roll_state too (same deadline)
+        while float(self._param("rate")) == 0.0 and self.count_publishers("roll_state") == 0:
+            if time.monotonic() > deadline:
+                break
+            if self._stop.wait(0.02):
+                return
         self._stop.wait(SETTLE_S)
 
     def _play_forever(self) -> None:
@@ -251,6 +259,11 @@ class BenchmarkPlayer(Node):
             return True
         first = samples[0].stamp_ns + int(round(offset * 1e9))
         samples = [s for s in samples if s.stamp_ns >= first]
+        if rate == 0.0 and self.passes == 0:  # give the graph a moment to show the sim
+            deadline = time.monotonic() + LOCKSTEP_DISCOVERY_S
+            while self.count_publishers("roll_state") == 0 and time.monotonic() < deadline:
+                if self._stop.wait(0.02):
+                    return False
         lockstep = rate == 0.0 and self.count_publishers("roll_state") > 0
         if rate == 0.0 and not lockstep:
             self.get_logger().info("rate 0 and no roll_state publisher: playing as fast as "

@@ -117,6 +117,7 @@ LOCKSTEP_WAIT_TIMEOUT = 1.0  # s of wall time a lockstep sample waits for road /
 COUNT_CACHE_S = 0.2  # s a publisher count is trusted
 MODES = ("realtime", "lockstep")
 MAX_INITIAL_SPEED = 100.0
+MAX_CATCH_UP_TICKS = 100  # realtime: late timer ticks caught up; a larger jump is not
 
 INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=QUEUE_DEPTH,
                        reliability=ReliabilityPolicy.RELIABLE,
@@ -490,6 +491,13 @@ class SimNode(Node):
         period = 1.0 / self._publish_rate
         elapsed = (self._rt_clock.now().nanoseconds - self._rt_start_ns) / 1e9
         tick = int(round(elapsed / period))
+        if tick > self._rt_tick + MAX_CATCH_UP_TICKS:  # the clock jumped (e.g. /clock began)
+            self.get_logger().warning(
+                f"realtime: the clock jumped {elapsed - self._rt_tick * period:.3f} s "
+                "ahead; continuing from now instead of simulating the gap")
+            tick = self._rt_tick + 1
+            self._rt_start_ns = self._rt_clock.now().nanoseconds - int(round(
+                tick * period * 1e9))
         if tick <= self._rt_tick:
             if elapsed < 0.0:  # the clock went backwards (e.g. a replayed /clock)
                 self._rt_start_ns = self._rt_clock.now().nanoseconds - int(
