@@ -3,7 +3,7 @@
 # bag: rosbag2 directory or .mcap (relative paths are relative to the working directory).
 # rate: speed factor, 1 = recorded timing, 0 = lockstep (wait for sim_node's roll_state of
 # each sample; as fast as possible when no roll_state publisher exists).
-benchmark_player_node:
+/**/benchmark_player_node:
   ros__parameters:
     bag: bags/dlc_70kmh
     rate: 0.0

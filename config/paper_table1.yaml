@@ -10,7 +10,7 @@
 # Decision (PAPER-NOTES): springs 30000 N/m, dampers 750 N s/m. Every other parameter is
 # documented with its source in vehicle_roll_sim/params.py (PARAMETER_SPECS); the paper
 # prints none of them.
-sim_node:
+/**/sim_node:
   ros__parameters:
     model: 14dof
     sprung_mass: 1100.0

@@ -6,7 +6,7 @@
 # Decision (PAPER-NOTES): springs FR 35019, FL 34560, RR 35009, RL 36008 N/m;
 # dampers FR 829, FL 798, RR 813, RL 802 N s/m; I_r 825 kg m^2; C_phi 3905 N m s/rad;
 # K_phi 57240 N m/rad. The other parameters are those of paper_table1.yaml.
-sim_node:
+/**/sim_node:
   ros__parameters:
     model: 14dof
     sprung_mass: 1100.0

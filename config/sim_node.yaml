@@ -7,7 +7,7 @@
 # equilibrium a reset starts from (realtime mode and ~/run_scenario).
 # Vehicle parameters, model, dt and initial_speed changed with ros2 param set take effect
 # at the next ~/reset.
-sim_node:
+/**/sim_node:
   ros__parameters:
     model: 14dof
     mode: realtime

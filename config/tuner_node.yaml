@@ -4,7 +4,7 @@
 # through <namespace>/<sim_node_name>/reset + run_scenario, one design in flight per node.
 # It writes the same result directory as vrs tune and exits (0 done, 2 bad input, 1 failed).
 # See docs/tuning.md ("Tuning through ROS") and vehicle_roll_sim/nodes/tuner_node.py.
-tuner_node:
+/**/tuner_node:
   ros__parameters:
     # tuning config (docs/tuning.md); a relative path is looked up in the current directory,
     # then in the package's share directory

@@ -418,8 +418,8 @@ def test_vehicle_file_round_trip(tmp_path: Path) -> None:
     assert "# Read from: synthetic_echo.par" in text
     assert "track_front: 1.5  # L_TRACK(1) = 1500" in text
     document = yaml.safe_load(text)
-    assert list(document) == ["sim_node"]
-    assert document["sim_node"]["ros__parameters"] == vehicle.parameters
+    assert list(document) == ["/**/sim_node"]  # any namespace (rcl wildcard)
+    assert document["/**/sim_node"]["ros__parameters"] == vehicle.parameters
     assert read_vehicle_file(path) == vehicle.parameters
     other = write_vehicle_file(tmp_path / "w.yaml", {"a": 1e-5, "b": 3.0}, node_name="/**")
     assert "a: 1.0e-05" in other.read_text()

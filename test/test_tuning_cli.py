@@ -116,7 +116,7 @@ def test_tune_on_bags_writes_results_and_one_json_object(
     selected = load_vehicle_file(out / "selected.yaml")
     for name, value in summary["selected"].items():
         assert getattr(selected, name) == pytest.approx(value, rel=1e-12)
-    node = yaml.safe_load((out / "selected.yaml").read_text())["sim_node"]["ros__parameters"]
+    node = yaml.safe_load((out / "selected.yaml").read_text())["/**/sim_node"]["ros__parameters"]
     assert node["model"] == "14dof"
 
 

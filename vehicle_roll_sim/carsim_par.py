@@ -34,6 +34,7 @@ import yaml
 
 from vehicle_roll_sim.carsim.units import Dimension, UnitError, parse_unit
 from vehicle_roll_sim.errors import CarsimError, ParameterError
+from vehicle_roll_sim.params import SIM_NODE_KEY
 
 # --------------------------------------------------------------------------------- parsing
 
@@ -1429,7 +1430,7 @@ def write_vehicle_file(
     params: Mapping[str, float],
     provenance: Mapping[str, Mapping[str, Any]] | None = None,
     *,
-    node_name: str = "sim_node",
+    node_name: str = SIM_NODE_KEY,
     title: str | None = None,
     known: Collection[str] | None = None,
 ) -> Path:

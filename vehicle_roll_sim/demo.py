@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import IO, Any
 
 ROOT = Path(__file__).resolve().parents[1]
-DEFAULT_GENERATIONS = 60  # about 3 minutes on this 2-core machine through two sim nodes
+DEFAULT_GENERATIONS = 120  # about 2 minutes of the demo's 3 on this 2-core machine
 FULL_GENERATIONS = 500  # the paper's Table 2
 BAGS = {"handling": ROOT / "bags" / "dlc_70kmh", "ride": ROOT / "bags" / "roll_bump_20kmh"}
 
@@ -168,10 +168,10 @@ def step_tune(out: Path, *, generations: int, logs: Path) -> Path:
     return tune_dir
 
 
-def step_replay(out: Path, tune_dir: Path, *, logs: Path) -> dict[str, str]:
+def step_replay(out: Path, tune_dir: Path, *, logs: Path) -> dict[str, dict[str, Any]]:
     say("[3/5] replay each benchmark through benchmark_player_node into a sim_node with the "
         "selected parameters (lockstep), recording with vrs record")
-    recorded: dict[str, str] = {}
+    recorded: dict[str, dict[str, Any]] = {}
     for test, bag in BAGS.items():
         namespace = f"/replay_{test}"
         target = out / f"replay_{test}"
@@ -190,16 +190,42 @@ def step_replay(out: Path, tune_dir: Path, *, logs: Path) -> dict[str, str]:
             player = Process(f"player_{test}", [_exe("benchmark_player_node"), *_ros_args(
                 namespace, {"bag": str(bag), "rate": 0.0})], log_dir=logs)
             player.wait_for(r"playback done", timeout=600.0)
-            say(f"  {test}: {bag.name} replayed; recording in {target}")
-            recorded[test] = str(target)
+            time.sleep(1.0)  # the last outputs reach the recorder
         finally:
             for process in (player, recorder, sim):
                 if process is not None:
                     process.stop()
+        difference = replay_difference(target, bag, tune_dir / "selected.yaml",
+                                       topic=f"{namespace}/roll_state")
+        say(f"  {test}: {bag.name} replayed and recorded in {target}: {difference['samples']} "
+            f"roll states, largest difference from the offline simulation "
+            f"{difference['max_abs_difference_rad']:.2e} rad")
+        recorded[test] = difference
     return recorded
 
 
-def step_carsim(out: Path) -> Path | None:
+def replay_difference(recording: Path, bag: Path, vehicle: Path, *, topic: str
+                      ) -> dict[str, Any]:
+    """The recorded roll angle against ``engine.simulate`` on the bag's inputs."""
+    import numpy as np
+
+    from vehicle_roll_sim.bag import iter_messages, read_benchmark_bag, stamp_of
+    from vehicle_roll_sim.engine import simulate
+    from vehicle_roll_sim.params import load_vehicle_file
+
+    benchmark = read_benchmark_bag(bag)
+    states = sorted((stamp_of(m), float(m.roll_angle))
+                    for _, _, m in iter_messages(recording, [topic]))
+    if not states:
+        raise RuntimeError(f"{recording}: no messages on {topic}")
+    time_s = np.array([s for s, _ in states]) / 1e9
+    offline = simulate(load_vehicle_file(vehicle), benchmark.inputs, output_time=time_s)
+    recorded = np.array([v for _, v in states])
+    return {"recording": str(recording), "samples": len(states),
+            "max_abs_difference_rad": float(np.max(np.abs(recorded - offline.roll_angle)))}
+
+
+def step_carsim(out: Path, *, generations: int | None) -> Path | None:
     from vehicle_roll_sim.report import find_carsim_runs
 
     config = ROOT / "config" / "tuning_cclass.yaml"
@@ -210,8 +236,9 @@ def step_carsim(out: Path) -> Path | None:
     target = out / "cclass"
     if target.exists():
         shutil.rmtree(target)
-    subprocess.run([_exe("vrs"), "tune", "--config", str(config), "--out", str(target)],
-                   check=True)
+    budget = [] if generations is None else ["--generations", str(generations)]
+    subprocess.run([_exe("vrs"), "tune", "--config", str(config), "--out", str(target),
+                    *budget], check=True)
     return target
 
 
@@ -221,6 +248,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--generations", type=int,
                         default=FULL_GENERATIONS if os.environ.get("FULL") == "1"
                         else DEFAULT_GENERATIONS)
+    parser.add_argument("--carsim-generations", type=int,
+                        help="budget of the CarSim tuning (default: its config's)")
     args = parser.parse_args(argv)
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
@@ -243,12 +272,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     mark = timed("tune", mark)
     recorded = step_replay(out, tune_dir, logs=logs)
     mark = timed("replay", mark)
-    carsim_dir = step_carsim(out)
+    carsim_dir = step_carsim(out, generations=args.carsim_generations)
     mark = timed("carsim", mark)
     say("[5/5] report: vrs report -> results/report.html")
     from vehicle_roll_sim.report import build_report
 
-    facts = {**timings, "replays": ", ".join(recorded.values())}
+    facts: dict[str, Any] = dict(timings)
+    for test, info in recorded.items():
+        facts[f"replay_{test}_samples"] = info["samples"]
+        facts[f"replay_{test}_max_difference_rad"] = info["max_abs_difference_rad"]
     (tune_dir / "facts.json").write_text(json.dumps(facts, indent=2) + "\n")
     numbers = build_report(tune_dir, out, carsim_results=carsim_dir)
     timed("report", mark)

@@ -330,6 +330,10 @@ def parameter_range(name: str) -> tuple[float, float]:
 
 # --- files ----------------------------------------------------------------------------------
 
+#: Key of the parameter files this package writes: sim_node in any namespace (rcl's
+#: wildcard syntax), so ``--params-file`` also applies to /sim0/sim_node and the like.
+SIM_NODE_KEY = "/**/sim_node"
+
 #: Keys of a sim_node parameter file that are node settings, not vehicle parameters.
 NODE_SETTINGS: frozenset[str] = frozenset(
     {"model", "dt", "publish_rate", "mode", "publish_clock", "frame_id", "use_sim_time",
@@ -384,7 +388,7 @@ def write_parameter_file(
     path: Path | str,
     params: VehicleParameters,
     *,
-    node_name: str = "sim_node",
+    node_name: str = SIM_NODE_KEY,
     settings: Mapping[str, Any] | None = None,
     header: str = "",
 ) -> Path:
