@@ -148,12 +148,12 @@ def test_ros_backend_equals_in_process_and_publishes_progress(
 def test_killing_a_sim_node_mid_run_loses_nothing(
         ros_domain_id: int, node_log_dir: Path, tmp_path: Path, small_config: Path) -> None:
     out = tmp_path / "killed"
-    generations = 30
+    generations = 8  # the kill lands in generation 2 or 3; the dead node holds a design
     reference = in_process(small_config, generations)
     with sim_pool(ros_domain_id, node_log_dir, killable=1) as sims:
         tuner = start_tuner(ros_domain_id, node_log_dir, small_config, out,
-                            f"generations:={generations}", "call_timeout:=1.0")
-        tuner.wait_for_log(r"generation 1/30", 60.0)
+                            f"generations:={generations}", "call_timeout:=2.0")
+        tuner.wait_for_log(rf"generation 1/{generations}", 60.0)
         os.killpg(sims[1].pid, signal.SIGKILL)
         started = time.monotonic()
         assert finish(tuner) == 0, tuner.log_tail()

@@ -20,8 +20,12 @@ with the same seed the whole NSGA-II run) are identical.
 
 Pool members and failures:
 
-* A sim node joins the pool once its services are discovered and it has accepted the step
-  ``dt``. Until the first node joins, ``evaluate`` waits at most ``wait_timeout`` s.
+* A sim node joins the pool once its services are discovered, it has accepted the step
+  ``dt`` and it has done one warm-up run (reset + run_scenario of the handling test with
+  the base vehicle; its first simulation loads numba's compiled code and may take
+  seconds, so the warm-up calls may take up to ``JOIN_TIMEOUT`` s or ``call_timeout``,
+  whichever is longer). Until the first node joins, ``evaluate`` waits at most
+  ``wait_timeout`` s.
 * A service call that gets no response within ``call_timeout`` s, or whose server vanishes
   from the ROS graph while the call is in flight, drops the node from the pool (logged as
   a warning); the design it was simulating starts again from its first reset on another
@@ -70,6 +74,7 @@ from vehicle_roll_sim.tuning.objectives import DIVERGED_OBJECTIVE
 from vehicle_roll_sim_msgs.srv import ResetSimulation, RunScenario
 
 POLL_S = 0.05  # longest sleep of the dispatch loop between responses
+JOIN_TIMEOUT = 60.0  # s, bound of each call of a node's join (dt + warm-up run)
 
 
 def sim_node_name(namespace: str, node_name: str = "sim_node") -> str:
@@ -135,7 +140,7 @@ def reset_request(setup: TuningSetup, params: VehicleParameters, case: Benchmark
 
 class _State(enum.Enum):
     WAITING = "waiting for its services"
-    JOINING = "setting dt"
+    JOINING = "joining (dt, warm-up run)"
     IDLE = "idle"
     BUSY = "simulating"
     DROPPED = "dropped"
@@ -167,6 +172,7 @@ class _Sim:
     retry_at: float = 0.0
     reason: str = ""  # why it was dropped
     dropped_before: bool = False
+    join_step: int = 0  # 0 set dt, 1 warm-up reset, 2 warm-up run
     designs: int = 0  # evaluated by this node
 
     def services_ready(self) -> bool:
@@ -195,6 +201,7 @@ class RosEvaluator:
         self._node = node
         self._log = node.get_logger()
         self._runs = (run_request(setup.handling), run_request(setup.ride))
+        self._warm_up = reset_request(setup, setup.base, setup.handling)
         self._events: queue.SimpleQueue[tuple[_Sim, Future]] = queue.SimpleQueue()
         self._sims = [
             _Sim(name=name,
@@ -217,20 +224,28 @@ class RosEvaluator:
         return "; ".join(f"{s.name}: {s.state.value}" + (f" ({s.reason})" if s.reason else "")
                          for s in self._sims)
 
-    def _call(self, sim: _Sim, client: Client, request: Any, now: float) -> None:
+    def _call(self, sim: _Sim, client: Client, request: Any, now: float,
+              timeout: float | None = None) -> None:
         sim.client = client
-        sim.deadline = now + self.call_timeout
+        sim.deadline = now + (self.call_timeout if timeout is None else timeout)
         future = client.call_async(request)
         sim.future = future
         future.add_done_callback(lambda f, s=sim: self._events.put((s, f)))
 
     def _join(self, sim: _Sim, now: float) -> None:
-        """Set the node's dt (it joins the pool when that succeeds)."""
-        request = SetParameters.Request()
-        request.parameters = [ParameterMsg(name="dt", value=ParameterValue(
-            type=ParameterType.PARAMETER_DOUBLE, double_value=float(self.setup.dt)))]
-        sim.state = _State.JOINING
-        self._call(sim, sim.set_parameters, request, now)
+        """The next call of the join: set dt, then a warm-up reset + run."""
+        if sim.state != _State.JOINING:
+            sim.state, sim.join_step = _State.JOINING, 0
+        timeout = max(self.call_timeout, JOIN_TIMEOUT)
+        if sim.join_step == 0:
+            request = SetParameters.Request()
+            request.parameters = [ParameterMsg(name="dt", value=ParameterValue(
+                type=ParameterType.PARAMETER_DOUBLE, double_value=float(self.setup.dt)))]
+            self._call(sim, sim.set_parameters, request, now, timeout)
+        elif sim.join_step == 1:
+            self._call(sim, sim.reset, self._warm_up, now, timeout)
+        else:
+            self._call(sim, sim.run, self._runs[0], now, timeout)
 
     def _drop(self, sim: _Sim, reason: str, pending: deque[_Job], now: float) -> None:
         if sim.future is not None and sim.client is not None:
@@ -295,14 +310,7 @@ class RosEvaluator:
             return
         response = future.result()
         if sim.state == _State.JOINING:
-            result = response.results[0] if response.results else None
-            if result is None or not result.successful:
-                reason = result.reason if result is not None else "no result"
-                raise TuningError(f"sim node {sim.name} refused dt = {self.setup.dt:g} s: "
-                                  f"{reason}")
-            if sim.dropped_before:
-                self._log.info(f"sim node {sim.name} is back in the pool")
-            sim.state, sim.reason = _State.IDLE, ""
+            self._on_join_response(sim, response, now)
             return
         job = sim.job
         assert job is not None
@@ -335,6 +343,27 @@ class RosEvaluator:
         sim.state, sim.job = _State.IDLE, None
         if pending:
             self._start(sim, pending.popleft(), now)
+
+    def _on_join_response(self, sim: _Sim, response: Any, now: float) -> None:
+        if sim.join_step == 0:
+            result = response.results[0] if response.results else None
+            if result is None or not result.successful:
+                reason = result.reason if result is not None else "no result"
+                raise TuningError(f"sim node {sim.name} refused dt = {self.setup.dt:g} s: "
+                                  f"{reason}")
+        elif sim.join_step == 1 and not response.success:
+            raise TuningError(f"sim node {sim.name} refused the warm-up ~/reset (the base "
+                              f"vehicle): {response.message}")
+        elif sim.join_step == 2 and not (response.success or "diverged" in response.message):
+            raise TuningError(f"sim node {sim.name} refused ~/run_scenario for the "
+                              f"handling test: {response.message}")
+        sim.join_step += 1
+        if sim.join_step < 3:
+            self._join(sim, now)
+            return
+        if sim.dropped_before:
+            self._log.info(f"sim node {sim.name} is back in the pool")
+        sim.state, sim.reason = _State.IDLE, ""
 
     # ------------------------------------------------------------------------- evaluate
     def evaluate(self, designs: np.ndarray) -> np.ndarray:
