@@ -387,7 +387,7 @@ def _carsim_section(out: Path, runs: Sequence[Path], carsim_results: Path | None
     tuned_note = ""
     if carsim_results is not None and (carsim_results / "selected.yaml").is_file():
         tuned = load_vehicle_file(carsim_results / "selected.yaml")
-        tuned_note = f"tuned ({carsim_results / 'selected.yaml'})"
+        tuned_note = "tuned"
     for run in runs:
         benchmark = import_carsim(run)
         known = {k: v for k, v in benchmark.vehicle_parameters.items() if k in PARAMETER_SPECS}
@@ -435,7 +435,11 @@ def _carsim_section(out: Path, runs: Sequence[Path], carsim_results: Path | None
                      + _table(["", "peak roll [deg]", "RMS roll error [deg]",
                                "error, % of RMS roll"], rows, cls="numbers")
                      + _figure(name, f"CarSim {run.name} against the model"))
-    if tuned is None:
+    if tuned is not None:
+        parts.append(f"<p>Tuned: {html.escape(str(carsim_results))} (the tuning varies the "
+                     "paper's eleven parameters around the .par values; the remaining "
+                     "difference is mostly the tyre, which the importer does not read).</p>")
+    else:
         parts.append("<p>No tuning of this run was given (<code>--carsim-results DIR</code>); "
                      "<code>vrs tune --config config/tuning_cclass.yaml</code> tunes it.</p>")
     return Section("A real CarSim run", "".join(parts) + how, figures), numbers

@@ -52,6 +52,13 @@ def plot_pareto(
         init = np.degrees(initial)
         ax.plot(init[0], init[1], "s", color="tab:gray", markersize=7,
                 label="initial design")
+    shown = f[np.all(f > 0.0, axis=1)]
+    if initial is not None and len(shown) and np.all(np.isfinite(initial)) and np.all(
+            np.degrees(initial) > 0.0):
+        spread = np.degrees(initial) / np.min(shown, axis=0)
+        if np.max(spread) > 20.0:  # the front would be a dot next to the initial design
+            ax.set_xscale("log")
+            ax.set_yscale("log")
     xlabel, ylabel = OBJECTIVE_LABELS.get(objective_kind, ("f1 [deg]", "f2 [deg]"))
     if objective_kind == "paper":
         xlabel, ylabel = xlabel.replace("1.5", "(1+R)"), ylabel.replace("1.5", "(1+R)")
