@@ -1,7 +1,8 @@
 """tuner_node as real processes over DDS: with two sim_node processes it finds the same
 Pareto front as the in-process backend and publishes tuner/progress per generation; a sim
-node killed mid-run changes nothing but the time; no sim node at all fails after the
-bounded wait; bad parameters and configs exit 2 with one line."""
+node killed mid-run (SIGKILL) and then one that stops answering (SIGSTOP, later SIGCONT:
+it rejoins) change nothing but the time; no sim node at all fails after the bounded wait;
+bad parameters and configs exit 2 with one line."""
 
 from __future__ import annotations
 
@@ -10,7 +11,6 @@ import functools
 import json
 import os
 import signal
-import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -145,28 +145,36 @@ def test_ros_backend_equals_in_process_and_publishes_progress(
     assert log.count("generation ") >= 3
 
 
-def test_killing_a_sim_node_mid_run_loses_nothing(
+def test_a_killed_and_a_stalled_sim_node_lose_nothing(
         ros_domain_id: int, node_log_dir: Path, tmp_path: Path, small_config: Path) -> None:
+    """SIGKILL of /sim1 after the first generation: its design moves to /sim0. Then
+    SIGSTOP of /sim0, the last node: the tuner waits (bounded) with an empty pool; after
+    SIGCONT /sim0 answers its retry and rejoins. Same front as in process."""
     out = tmp_path / "killed"
-    generations = 8  # the kill lands in generation 2 or 3; the dead node holds a design
+    generations = 20
     reference = in_process(small_config, generations)
     with sim_pool(ros_domain_id, node_log_dir, killable=1) as sims:
         tuner = start_tuner(ros_domain_id, node_log_dir, small_config, out,
-                            f"generations:={generations}", "call_timeout:=2.0")
+                            f"generations:={generations}", "call_timeout:=2.0",
+                            "retry_interval:=0.5")
         tuner.wait_for_log(rf"generation 1/{generations}", 60.0)
         os.killpg(sims[1].pid, signal.SIGKILL)
-        started = time.monotonic()
+        tuner.wait_for_log(r"sim node /sim1/sim_node did not answer", 30.0)
+        os.killpg(sims[0].pid, signal.SIGSTOP)
+        try:
+            tuner.wait_for_log(r"sim node /sim0/sim_node did not answer", 30.0)
+        finally:
+            os.killpg(sims[0].pid, signal.SIGCONT)
+        tuner.wait_for_log(r"sim node /sim0/sim_node is back in the pool", 30.0)
         assert finish(tuner) == 0, tuner.log_tail()
-        elapsed = time.monotonic() - started
         assert sims[0].running()
     log = tuner.log_text()
-    assert "sim node /sim1/sim_node did not answer" in log, log
     assert "starts again on another node; dropped from the pool" in log
+    assert "in the pool: none" in log
     assert f"done: {generations} generations" in log
     assert_same_front(out, reference)
     history = (out / "history.csv").read_text().splitlines()
     assert len(history) == generations + 1  # no generation lost
-    assert elapsed < 40.0
 
 
 def test_without_sim_nodes_it_fails_after_the_bounded_wait(

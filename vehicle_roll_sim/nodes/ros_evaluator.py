@@ -23,8 +23,8 @@ Pool members and failures:
 * A sim node joins the pool once its services are discovered, it has accepted the step
   ``dt`` and it has done one warm-up run (reset + run_scenario of the handling test with
   the base vehicle; its first simulation loads numba's compiled code and may take
-  seconds, so the warm-up calls may take up to ``JOIN_TIMEOUT`` s or ``call_timeout``,
-  whichever is longer). Until the first node joins, ``evaluate`` waits at most
+  seconds, so the two warm-up calls may take up to ``JOIN_TIMEOUT`` s or
+  ``call_timeout``, whichever is longer; setting dt is a normal call). Until the first node joins, ``evaluate`` waits at most
   ``wait_timeout`` s.
 * A service call that gets no response within ``call_timeout`` s, or whose server vanishes
   from the ROS graph while the call is in flight, drops the node from the pool (logged as
@@ -74,7 +74,7 @@ from vehicle_roll_sim.tuning.objectives import DIVERGED_OBJECTIVE
 from vehicle_roll_sim_msgs.srv import ResetSimulation, RunScenario
 
 POLL_S = 0.05  # longest sleep of the dispatch loop between responses
-JOIN_TIMEOUT = 60.0  # s, bound of each call of a node's join (dt + warm-up run)
+JOIN_TIMEOUT = 60.0  # s, bound of each warm-up call of a node joining the pool
 
 
 def sim_node_name(namespace: str, node_name: str = "sim_node") -> str:
@@ -237,11 +237,11 @@ class RosEvaluator:
         if sim.state != _State.JOINING:
             sim.state, sim.join_step = _State.JOINING, 0
         timeout = max(self.call_timeout, JOIN_TIMEOUT)
-        if sim.join_step == 0:
+        if sim.join_step == 0:  # a normal call: a dead node with stale services fails here
             request = SetParameters.Request()
             request.parameters = [ParameterMsg(name="dt", value=ParameterValue(
                 type=ParameterType.PARAMETER_DOUBLE, double_value=float(self.setup.dt)))]
-            self._call(sim, sim.set_parameters, request, now, timeout)
+            self._call(sim, sim.set_parameters, request, now)
         elif sim.join_step == 1:
             self._call(sim, sim.reset, self._warm_up, now, timeout)
         else:
