@@ -24,8 +24,8 @@ Pool members and failures:
   ``dt`` and it has done one warm-up run (reset + run_scenario of the handling test with
   the base vehicle; its first simulation loads numba's compiled code and may take
   seconds, so the two warm-up calls may take up to ``JOIN_TIMEOUT`` s or
-  ``call_timeout``, whichever is longer; setting dt is a normal call). Until the first node joins, ``evaluate`` waits at most
-  ``wait_timeout`` s.
+  ``call_timeout``, whichever is longer; setting dt is a normal call). Until the first
+  node joins, ``evaluate`` waits at most ``wait_timeout`` s.
 * A service call that gets no response within ``call_timeout`` s, or whose server vanishes
   from the ROS graph while the call is in flight, drops the node from the pool (logged as
   a warning); the design it was simulating starts again from its first reset on another
@@ -52,7 +52,7 @@ import enum
 import queue
 import time
 from collections import deque
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -212,13 +212,16 @@ class RosEvaluator:
         self.name = f"ros ({len(sim_nodes)} sim nodes: {', '.join(sim_nodes)})"
         self.simulations = 0
         self.retried = 0  # designs restarted on another node
-        self.on_pool_change: Callable[[str], None] | None = None
 
     # ------------------------------------------------------------------------ the pool
     @property
     def pool(self) -> list[str]:
         """Names of the nodes in the pool now."""
         return [s.name for s in self._sims if s.state in (_State.IDLE, _State.BUSY)]
+
+    def shares(self) -> str:
+        """Designs evaluated per node."""
+        return ", ".join(f"{s.name} {s.designs}" for s in self._sims)
 
     def status(self) -> str:
         return "; ".join(f"{s.name}: {s.state.value}" + (f" ({s.reason})" if s.reason else "")
@@ -268,8 +271,6 @@ class RosEvaluator:
         retry = " its design starts again on another node;" if job is not None else ""
         self._log.warning(f"sim node {sim.name} {reason}:{retry} dropped from the pool "
                           f"({again}); in the pool: {', '.join(self.pool) or 'none'}")
-        if self.on_pool_change is not None:
-            self.on_pool_change(sim.name)
 
     def _poll(self, pending: deque[_Job], now: float) -> None:
         """Time-outs, vanished servers, nodes (re)joining."""

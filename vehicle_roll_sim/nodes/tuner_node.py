@@ -242,7 +242,8 @@ class TunerNode(Node):
             self.evaluator.close()
         self._progress.wait_for_all_acked(Duration(seconds=2))
         log.info(f"tuner_node: done: {run.generations} generations, {run.evaluations} "
-                 f"designs ({self.evaluator.retried} restarted on another node), "
+                 f"designs ({self.evaluator.shares()}; {self.evaluator.retried} restarted on "
+                 f"another node), "
                  f"{len(run.pareto_objectives)} non-dominated; selected f1 "
                  f"{summary['f1_selected']:.6g} rad, f2 {summary['f2_selected']:.6g} rad; "
                  f"results in {out}")
