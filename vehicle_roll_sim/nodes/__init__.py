@@ -10,3 +10,14 @@
 Only this package imports rclpy; the core (``vehicle_roll_sim.*`` outside ``nodes``) never
 does.
 """
+
+import os as _os
+
+
+def prefer_synchronous_publishing() -> None:
+    """Ask rmw_fastrtps for synchronous publication unless the user chose a mode
+    (``RMW_FASTRTPS_PUBLICATION_MODE``): the sample goes out in the publishing thread
+    instead of being handed to a writer thread, which halves the round trip of a
+    lockstep replay. Read when the DDS participant is created, so call it before
+    ``rclpy.init``; other RMWs ignore the variable."""
+    _os.environ.setdefault("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")

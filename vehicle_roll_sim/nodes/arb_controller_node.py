@@ -40,6 +40,7 @@ from rclpy.parameter import Parameter
 
 from vehicle_roll_sim.errors import VrsError
 from vehicle_roll_sim.nodes import parameters as prm
+from vehicle_roll_sim.nodes import prefer_synchronous_publishing
 from vehicle_roll_sim.nodes.sim_node import INPUT_QOS
 from vehicle_roll_sim_msgs.msg import AntiRollBarCommand, RollState
 
@@ -120,6 +121,7 @@ class ArbController(Node):
 
 
 def main(args: list[str] | None = None) -> None:
+    prefer_synchronous_publishing()
     try:
         with rclpy.init(args=args):
             node = ArbController()

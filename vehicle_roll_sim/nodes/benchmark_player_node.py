@@ -56,6 +56,7 @@ from std_srvs.srv import Trigger
 from vehicle_roll_sim import bag as bagio
 from vehicle_roll_sim.errors import BagError, VrsError
 from vehicle_roll_sim.nodes import parameters as prm
+from vehicle_roll_sim.nodes import prefer_synchronous_publishing
 from vehicle_roll_sim.nodes.conversions import ns_to_stamp, stamp_of_cdr, stamp_to_ns
 from vehicle_roll_sim.nodes.sim_node import INPUT_QOS
 from vehicle_roll_sim_msgs.msg import DriverInput, RoadInput, RollState
@@ -390,6 +391,7 @@ class _LockstepPass:
 
 
 def main(args: list[str] | None = None) -> None:
+    prefer_synchronous_publishing()
     try:
         with rclpy.init(args=args):
             node = BenchmarkPlayer()

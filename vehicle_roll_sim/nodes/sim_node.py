@@ -100,6 +100,7 @@ from vehicle_roll_sim.model14 import (
 )
 from vehicle_roll_sim.nodes import conversions as conv
 from vehicle_roll_sim.nodes import parameters as prm
+from vehicle_roll_sim.nodes import prefer_synchronous_publishing
 from vehicle_roll_sim.params import PARAMETER_NAMES, PARAMETER_SPECS, VehicleParameters
 from vehicle_roll_sim_msgs.msg import (
     AntiRollBarCommand,
@@ -645,6 +646,7 @@ class SimNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
+    prefer_synchronous_publishing()
     try:
         with rclpy.init(args=args):
             node = SimNode()
