@@ -12,4 +12,4 @@
     publish_clock: false
     wait_for_subscribers: 10.0   # s
     lockstep_timeout: 5.0        # s
-    lockstep_window: 1           # samples ahead of the last roll_state (rate 0)
+    lockstep_window: 100         # samples ahead of the last roll_state (rate 0)

@@ -22,7 +22,7 @@ Every header stamp is the recorded one. Parameters:
 * ``wait_for_subscribers`` (double, s): before playing, wait (at most this long) until
   ``driver_input`` has a subscriber;
 * ``lockstep_timeout`` (double, s): see ``rate``;
-* ``lockstep_window`` (integer >= 1): in lockstep, how many samples may be ahead of the
+* ``lockstep_window`` (integer >= 1, default 100): in lockstep, how many samples may be ahead of the
   last ``roll_state`` received (1 = wait for each sample's answer before sending the
   next; larger values overlap the transport of consecutive samples, which the simulator
   still processes in stamp order).
@@ -145,7 +145,7 @@ class BenchmarkPlayer(Node):
         self.declare_parameter("lockstep_timeout", 5.0, prm.double_descriptor(
             "rate 0: wait at most this long for the simulator's roll_state [s]",
             0.01, 3600.0))
-        self.declare_parameter("lockstep_window", 1, prm.integer_descriptor(
+        self.declare_parameter("lockstep_window", 100, prm.integer_descriptor(
             "rate 0: samples that may be ahead of the last roll_state received", 1, 500))
 
         path = str(self.get_parameter("bag").value)
