@@ -418,17 +418,24 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
     acc[PITCH_RATE] = (pitch_moment - m_s * h_cg * a_x
                        + m_s * 9.81 * h_cg * math.sin(theta)) / kc[K_PITCH_INERTIA]
 
-    ch[CH_ROLL_ANGLE] = phi
-    ch[CH_ROLL_RATE] = phid
-    ch[CH_ROLL_ACCELERATION] = roll_acc
-    ch[CH_LATERAL_ACCELERATION] = a_y
-    ch[CH_YAW_RATE] = r
+    write_body_channels(ch, x, roll_acc, a_y, theta)
+    return in_contact
+
+
+@nb.njit(cache=True, inline="always")
+def write_body_channels(ch: np.ndarray, x: np.ndarray, roll_acceleration: float,
+                        lateral_acceleration: float, pitch_angle: float) -> None:
+    """The RollState and pose channels (both models)."""
+    ch[CH_ROLL_ANGLE] = x[ROLL_ANGLE]
+    ch[CH_ROLL_RATE] = x[ROLL_RATE]
+    ch[CH_ROLL_ACCELERATION] = roll_acceleration
+    ch[CH_LATERAL_ACCELERATION] = lateral_acceleration
+    ch[CH_YAW_RATE] = x[YAW_RATE]
     ch[CH_SIDESLIP_ANGLE] = 0.0  # computed from u and v at the output times (kernel)
-    ch[CH_LONGITUDINAL_SPEED] = u
-    ch[CH_LATERAL_SPEED] = v
-    ch[CH_HEAVE] = z
-    ch[CH_PITCH_ANGLE] = theta
+    ch[CH_LONGITUDINAL_SPEED] = x[LONGITUDINAL_SPEED]
+    ch[CH_LATERAL_SPEED] = x[LATERAL_SPEED]
+    ch[CH_HEAVE] = x[HEAVE]
+    ch[CH_PITCH_ANGLE] = pitch_angle
     ch[CH_X_POSITION] = x[X_POSITION]
     ch[CH_Y_POSITION] = x[Y_POSITION]
     ch[CH_HEADING] = x[HEADING]
-    return in_contact

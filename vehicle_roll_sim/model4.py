@@ -32,29 +32,15 @@ import numba as nb
 import numpy as np
 
 from vehicle_roll_sim.model14 import (
-    CH_HEADING,
-    CH_HEAVE,
-    CH_LATERAL_ACCELERATION,
     CH_LATERAL_FORCE,
-    CH_LATERAL_SPEED,
     CH_LONGITUDINAL_FORCE,
-    CH_LONGITUDINAL_SPEED,
     CH_NORMAL_FORCE,
-    CH_PITCH_ANGLE,
-    CH_ROLL_ACCELERATION,
-    CH_ROLL_ANGLE,
-    CH_ROLL_RATE,
-    CH_SIDESLIP_ANGLE,
     CH_SLIP_ANGLE,
     CH_SLIP_RATIO,
     CH_SUSPENSION_DEFLECTION,
     CH_UNSPRUNG_POSITION,
     CH_UNSPRUNG_VELOCITY,
     CH_WHEEL_SPEED,
-    CH_X_POSITION,
-    CH_Y_POSITION,
-    CH_YAW_RATE,
-    HEADING,
     HEAVE,
     HEAVE_RATE,
     IN_ROAD_HEIGHT,
@@ -72,10 +58,9 @@ from vehicle_roll_sim.model14 import (
     UNSPRUNG_POSITION,
     UNSPRUNG_VELOCITY,
     V_LOW,
-    X_POSITION,
-    Y_POSITION,
     YAW_RATE,
     static_tyre_loads,
+    write_body_channels,
 )
 from vehicle_roll_sim.params import GRAVITY, VehicleParameters
 from vehicle_roll_sim.tyre import cornering_stiffness, tyre_coefficients
@@ -246,19 +231,7 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         ch[CH_SLIP_RATIO + i] = 0.0
         ch[CH_WHEEL_SPEED + i] = u / kc[K4_WHEEL_RADIUS]
 
-    ch[CH_ROLL_ANGLE] = phi
-    ch[CH_ROLL_RATE] = phid
-    ch[CH_ROLL_ACCELERATION] = roll_acc
-    ch[CH_LATERAL_ACCELERATION] = a_y
-    ch[CH_YAW_RATE] = r
-    ch[CH_SIDESLIP_ANGLE] = 0.0  # computed from u and v at the output times (kernel)
-    ch[CH_LONGITUDINAL_SPEED] = u
-    ch[CH_LATERAL_SPEED] = v
-    ch[CH_HEAVE] = z_s
-    ch[CH_PITCH_ANGLE] = 0.0
-    ch[CH_X_POSITION] = x[X_POSITION]
-    ch[CH_Y_POSITION] = x[Y_POSITION]
-    ch[CH_HEADING] = x[HEADING]
+    write_body_channels(ch, x, roll_acc, a_y, 0.0)
     return 4
 
 

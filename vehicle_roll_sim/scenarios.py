@@ -161,7 +161,8 @@ def path_steering(
     return params.steering_ratio * road_wheel
 
 
-def double_lane_change(
+def lane_change(
+    path: LaneChangePath,
     params: VehicleParameters | None = None,
     *,
     speed_kmh: float = 70.0,
@@ -170,30 +171,26 @@ def double_lane_change(
     lead_in: float = 10.0,
     preview_time: float = 0.15,
 ) -> InputSeries:
-    """ISO 3888-1 double lane change; the vehicle is ``lead_in`` m before the course at t=0."""
+    """A lane change along ``path`` at constant speed, with the open-loop path steering;
+    the vehicle is ``lead_in`` m before the course at t = 0."""
     params = params or VehicleParameters()
     speed = _check_speed(speed_kmh)
     t = _time_axis(duration, sample_time)
-    swa = path_steering(params, ISO_3888_1_PATH, speed=speed, time=t,
-                        start_distance=-lead_in, preview_time=preview_time)
+    swa = path_steering(params, path, speed=speed, time=t, start_distance=-lead_in,
+                        preview_time=preview_time)
     return InputSeries.build(t, steering_wheel_angle=swa, target_speed=speed)
 
 
-def single_lane_change(
-    params: VehicleParameters | None = None,
-    *,
-    speed_kmh: float = 70.0,
-    duration: float = 8.0,
-    sample_time: float = DEFAULT_SAMPLE_TIME,
-    lead_in: float = 10.0,
-    preview_time: float = 0.15,
-) -> InputSeries:
-    params = params or VehicleParameters()
-    speed = _check_speed(speed_kmh)
-    t = _time_axis(duration, sample_time)
-    swa = path_steering(params, SINGLE_LANE_CHANGE_PATH, speed=speed, time=t,
-                        start_distance=-lead_in, preview_time=preview_time)
-    return InputSeries.build(t, steering_wheel_angle=swa, target_speed=speed)
+def double_lane_change(params: VehicleParameters | None = None, **options: Any
+                       ) -> InputSeries:
+    """ISO 3888-1 double lane change (options as :func:`lane_change`)."""
+    return lane_change(ISO_3888_1_PATH, params, **options)
+
+
+def single_lane_change(params: VehicleParameters | None = None, **options: Any
+                       ) -> InputSeries:
+    """3.5 m single lane change over 30 m (options as :func:`lane_change`)."""
+    return lane_change(SINGLE_LANE_CHANGE_PATH, params, **{"duration": 8.0, **options})
 
 
 def step_steer(
