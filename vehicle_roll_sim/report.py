@@ -329,7 +329,8 @@ def _history_section(out: Path, results: Path, summary: dict[str, Any]
     plt.close(fig)
     text = (f"<p>Final hypervolume {_fmt(summary['hypervolume'])} (normalised by the reference "
             f"point {[_fmt(v) for v in summary.get('hypervolume_reference_point', [])]} rad, "
-            "1.1 times the initial design's objectives).</p>")
+            "1.1 times the initial design's objectives, or the first population's worst "
+            "where those are zero).</p>")
     return Section("Hypervolume history", text + _figure("hypervolume.png",
                                                          "Hypervolume per generation"),
                    ["hypervolume.png"]), history

@@ -226,11 +226,16 @@ def normalised_hypervolume(front: np.ndarray, reference_point: np.ndarray) -> fl
 
 def reference_point_from(initial_objectives: np.ndarray, population_objectives: np.ndarray
                          ) -> np.ndarray:
-    base = np.asarray(initial_objectives, dtype=np.float64)
-    if not np.all(np.isfinite(base)):
+    """1.1 x the initial design's objectives; where one is not finite or is zero (e.g. an
+    initial design that is the ride benchmark's own twin), the worst finite value of the
+    first population stands in for it, so that the box never collapses."""
+    base = np.array(initial_objectives, dtype=np.float64)
+    missing = ~np.isfinite(base) | (base <= 0.0)
+    if np.any(missing):
         finite = population_objectives[np.all(population_objectives < DIVERGED_OBJECTIVE,
                                               axis=1)]
-        base = finite.max(axis=0) if finite.size else np.full(2, DIVERGED_OBJECTIVE)
+        worst = finite.max(axis=0) if finite.size else np.full(2, DIVERGED_OBJECTIVE)
+        base[missing] = worst[missing]
     return np.asarray(np.maximum(REFERENCE_POINT_FACTOR * base, 1e-12))
 
 
