@@ -229,10 +229,17 @@ def step_carsim(out: Path, *, generations: int | None) -> Path | None:
     from vehicle_roll_sim.report import find_carsim_runs
 
     config = ROOT / "config" / "tuning_cclass.yaml"
-    if not find_carsim_runs() or not config.is_file():
+    runs = find_carsim_runs()
+    if not runs or not config.is_file():
         say("[4/5] CarSim: ../shared/carsim is not here; the report says how to add a run")
         return None
     say("[4/5] tune against the real CarSim C-Class DLC (in-process, vehicle from its .par)")
+    # the config reads the imported run from results/carsim (never committed: licence)
+    imported = ROOT / "results" / "carsim" / "cclass_dlc120"
+    if not (imported / "vehicle.yaml").is_file():
+        say(f"  vrs import-carsim {runs[0]} --out {imported}")
+        subprocess.run([_exe("vrs"), "import-carsim", str(runs[0]), "--out", str(imported),
+                        "--overwrite"], check=True)
     target = out / "cclass"
     if target.exists():
         shutil.rmtree(target)
