@@ -180,6 +180,30 @@ step_build() {
     return 0
 }
 
+# The numba kernels compile into vehicle_roll_sim/__pycache__ once, here, rather than in
+# the first node process that needs them (whose service calls have timeouts).
+COMPILE_STAMP="$ROOT/vehicle_roll_sim/__pycache__/.numba-warm-stamp"
+COMPILE_LOG="$ROOT/.compile-setup.log"
+
+compile_key() {
+    # shellcheck disable=SC2046
+    hash_inputs "$VENV_STAMP" $(ls vehicle_roll_sim/*.py | sort)
+}
+
+step_compile() {
+    local key
+    key=$(compile_key)
+    stamp_is "$COMPILE_STAMP" "$key" && return 1
+    rm -f "$COMPILE_STAMP"
+    : >"$COMPILE_LOG"
+    echo "make setup: compiling the numba kernels into their cache (log: $COMPILE_LOG)"
+    run_logged "numba compilation" "$COMPILE_LOG" env -u _ROS_WHEELS_BOOTSTRAP_COMPLETE \
+        bash -c '. ./env.sh && python -m vehicle_roll_sim.warmup'
+    mkdir -p "$(dirname "$COMPILE_STAMP")"
+    echo "$key" >"$COMPILE_STAMP"
+    return 0
+}
+
 # ----------------------------------------------------------------------------------- main
 check() {
     [ -x "$VENV_PY" ] && stamp_is "$VENV_STAMP" "$(venv_key)" || { echo "make setup: .venv is out of date" >&2; return 1; }
@@ -218,6 +242,7 @@ main() {
             step_tools
             step_venv && did=1
             step_build && did=1
+            step_compile && did=1
             [ $did = 1 ] || echo "make setup: up to date"
             ;;
         *) echo "usage: scripts/setup.sh [all|tools|venv|build|check|lock]" >&2; exit 2 ;;
