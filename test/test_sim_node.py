@@ -297,6 +297,52 @@ def test_realtime_imu_and_clock(ros_domain_id: int, node_log_dir: Path) -> None:
     assert states.messages[-1].longitudinal_speed == pytest.approx(10.0, abs=0.1)
 
 
+def test_realtime_pacing_on_the_wall_clock(ros_domain_id: int, node_log_dir: Path) -> None:
+    """The pacing thread: 50 Hz of whole periods on the node's (system) clock, stamped
+    close to the time they were published."""
+    with running_node(_sim("realtime", "initial_speed:=10.0", "publish_rate:=50.0"),
+                      domain_id=ros_domain_id, log_dir=node_log_dir,
+                      ready="sim_node ready"), \
+            ros_test_node(domain_id=ros_domain_id) as rt:
+        states = rt.collect(RollState, "roll_state", QOS)
+        rt.wait_for_messages(states, 5, timeout=15.0)
+        states.clear()
+        started = time.monotonic()
+        rt.wait_for_messages(states, 100, timeout=15.0)
+        elapsed = time.monotonic() - started
+        received = list(states.messages)
+        received_ns = time.time_ns()  # after the copy: every copied message was received
+    stamps = np.array([stamp_to_ns(m.header.stamp) for m in received])
+    steps = np.diff(stamps)
+    assert np.all(steps > 0) and np.all(steps % 20_000_000 == 0), np.unique(steps)
+    assert np.median(steps) == 20_000_000
+    assert 100 / elapsed == pytest.approx(50.0, rel=0.15)
+    # realtime stamps are reset time + simulation time on the system clock: now, not 1970
+    assert 0 < received_ns - stamps[-1] < 2_000_000_000
+
+
+def test_realtime_follows_sim_time(ros_domain_id: int, node_log_dir: Path) -> None:
+    """With use_sim_time the ticks follow /clock (a ROS timer), whatever the wall time."""
+    with running_node(_sim("realtime", "initial_speed:=10.0", "use_sim_time:=true"),
+                      domain_id=ros_domain_id, log_dir=node_log_dir,
+                      ready="sim_node ready"), \
+            ros_test_node(domain_id=ros_domain_id) as rt:
+        states = rt.collect(RollState, "roll_state", QOS)
+        clock_pub = rt.node.create_publisher(Clock, "/clock", QoSProfile(depth=10))
+        start_ns = 500 * 1_000_000_000
+        sim_ns = start_ns
+        deadline = time.monotonic() + 20.0
+        while len(states) < 40 and time.monotonic() < deadline:
+            sim_ns += 5_000_000  # /clock at half the wall-clock rate
+            clock_pub.publish(Clock(clock=ns_to_stamp(sim_ns)))
+            time.sleep(0.01)
+        assert len(states) >= 40, "no roll_state while /clock advanced"
+    stamps = np.array([stamp_to_ns(m.header.stamp) for m in states.messages])
+    assert np.all((stamps >= start_ns) & (stamps <= sim_ns))
+    steps = np.diff(stamps)
+    assert np.all(steps > 0) and np.all(steps % 10_000_000 == 0), np.unique(steps)
+
+
 @pytest.mark.slow
 def test_repeated_resets_do_not_leak(lockstep_sim: tuple[NodeProcess, RosTestNode]) -> None:
     proc, rt = lockstep_sim

@@ -291,8 +291,8 @@ def bench_reset_run_scenario(*, repeats: int = 50) -> dict[str, float]:
 
 
 def sleep_loop_jitter(seconds: float = 3.0, period: float = 0.01) -> float:
-    """p99 of |period - 10 ms| of a plain ``time.sleep`` loop in this process: what the
-    machine itself allows (a VM on a shared host is descheduled now and then)."""
+    """p99 of |period - 10 ms| of a plain ``time.sleep`` loop to absolute deadlines:
+    what the machine itself allows (a VM on a shared host is descheduled now and then)."""
     times = []
     start = time.monotonic()
     for n in range(1, int(seconds / period) + 1):
@@ -304,16 +304,19 @@ def sleep_loop_jitter(seconds: float = 3.0, period: float = 0.01) -> float:
 
 
 def bench_realtime_jitter(*, seconds: float = 10.0) -> dict[str, float]:
-    """Realtime mode at 100 Hz, seen by a subscriber in another process: p99 of
-    |arrival period - 10 ms|; the share of stamps more than one period apart (timer ticks
-    the node had to catch up); and the same p99 for a plain sleep loop (the machine's
-    own scheduling noise) for comparison."""
+    """Realtime mode at 100 Hz: p99 of |publish period - 10 ms| from the DDS source
+    timestamps (the sim node's system clock when it published each message); the same
+    for the arrival times at a subscriber in another process (publish jitter plus
+    transport and the subscriber's own wake-up); the share of stamps more than one
+    period apart (ticks the node had to catch up); and the p99 of a plain sleep loop
+    (the machine's own scheduling noise) for comparison."""
     from rclpy.qos import QoSProfile
 
     from vehicle_roll_sim_msgs.msg import RollState
 
     stamps: list[int] = []
     arrivals: list[float] = []
+    published: list[int] = []
     with tempfile.TemporaryDirectory() as tmp, domain_lease() as domain, \
             processes() as procs:
         sim = Proc(node_command("sim_node", "-p", "mode:=realtime", "-p",
@@ -322,23 +325,43 @@ def bench_realtime_jitter(*, seconds: float = 10.0) -> dict[str, float]:
         procs.append(sim)
         sim.wait_for("sim_node ready")
         with client_node(domain) as node:
-            def on_state(msg: RollState) -> None:
+            def on_state(msg: RollState, info: Any) -> None:
                 arrivals.append(time.monotonic())
+                published.append(int(info["source_timestamp"]))
                 stamps.append(msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
 
             node.create_subscription(RollState, "/roll_state", on_state, QoSProfile(depth=100))
-            time.sleep(1.0)
+            # The window opens once messages flow: discovery can take a few seconds, and
+            # the first messages after matching may arrive in a burst.
+            deadline = time.monotonic() + 30.0
+            while len(arrivals) < 100 and time.monotonic() < deadline:
+                time.sleep(0.05)
+            if len(arrivals) < 100:
+                raise RuntimeError("realtime bench: sim_node's /roll_state did not arrive "
+                                   "within 30 s")
+            # the machine's own scheduling noise, in another process, at the same time
+            floor = subprocess.Popen(
+                [sys.executable, "-c", "from vehicle_roll_sim.nodes.bench_nodes import "
+                 f"sleep_loop_jitter; print(sleep_loop_jitter({seconds!r}))"],
+                stdout=subprocess.PIPE, text=True)
             stamps.clear()
             arrivals.clear()
+            published.clear()
+            window_start = time.monotonic()
             time.sleep(seconds)
+            window = time.monotonic() - window_start
+            floor_out, _ = floor.communicate(timeout=60.0)
     period = 0.01
     steps = np.diff(np.array(stamps))
     arrival_err = np.abs(np.diff(np.array(arrivals)) - period) * 1e3
-    return {"realtime_100hz_p99_period_error_ms": float(np.percentile(arrival_err, 99)),
-            "realtime_100hz_median_period_error_ms": float(np.median(arrival_err)),
+    publish_err = np.abs(np.diff(np.array(published)) / 1e9 - period) * 1e3
+    return {"realtime_100hz_p99_period_error_ms": float(np.percentile(publish_err, 99)),
+            "realtime_100hz_median_period_error_ms": float(np.median(publish_err)),
+            "realtime_100hz_p99_arrival_period_error_ms": float(
+                np.percentile(arrival_err, 99)),
             "realtime_100hz_caught_up_fraction": float(np.mean(steps > 10_000_000)),
-            "realtime_100hz_messages_per_s": float(len(stamps)) / seconds,
-            "sleep_loop_100hz_p99_error_ms": sleep_loop_jitter()}
+            "realtime_100hz_messages_per_s": float(len(stamps)) / window,
+            "sleep_loop_100hz_p99_error_ms": float(floor_out.split()[-1])}
 
 
 def bench_player_throughput(*, duration: float = 10.0) -> dict[str, float]:

@@ -26,13 +26,16 @@ in force.
 
 Modes:
 
-* realtime: a ROS timer at ``publish_rate`` (node clock, or the steady clock when the
-  node publishes ``/clock`` itself) advances the model in fixed steps of ``dt`` from the
+* realtime: every period of ``publish_rate`` (node clock, or the steady clock when the
+  node publishes ``/clock`` itself) the model advances in fixed steps of ``dt`` from the
   latest inputs, held constant (zero-order hold), to the time elapsed since the reset in
-  whole periods (a late timer tick is caught up: simulation time never drifts from the
+  whole periods (a late tick is caught up: simulation time never drifts from the
   clock), and publishes the outputs stamped with the time the state belongs to: reset
   time + simulation time on the node's clock, or the simulation time itself when
   ``publish_clock`` is true (then ``/clock`` carries it, starting at 0 at each reset).
+  The ticks come from a pacing thread that sleeps to absolute deadlines (an executor
+  timer wakes with about ten times the jitter); with ``use_sim_time`` (set at start) a
+  ROS timer on the ``/clock`` time paces them instead.
 * lockstep: the model advances exactly to each input stamp and the outputs carry that
   stamp (deterministic replay). Protocol (the benchmark player follows it): for every
   sample the publisher sends ``road_input`` (stamp t), then ``driver_input`` (stamp t).
@@ -59,6 +62,7 @@ from __future__ import annotations
 
 import math
 import sys
+import threading
 import time
 from collections import deque
 from typing import Any
@@ -147,6 +151,10 @@ class SimNode(Node):
     """The simulator; see the module docstring for topics, modes and parameters."""
 
     def __init__(self, **kwargs: Any) -> None:
+        # before Node.__init__: the context destroys a node that failed to start, and
+        # destroy_node stops the pacing thread
+        self._rt_stop = threading.Event()
+        self._pacer: threading.Thread | None = None
         super().__init__(NODE_NAME, **kwargs)
         defaults = VehicleParameters()
         self.declare_parameter("model", "14dof", prm.string_descriptor(
@@ -212,12 +220,15 @@ class SimNode(Node):
         self._blocked_since: float | None = None
         self._counts: dict[str, tuple[float, int]] = {}
 
-        # realtime state
+        # realtime state; the pacing thread and the executor share it under _rt_lock
+        self._rt_lock = threading.Lock()
+        self.pacer_error: BaseException | None = None
         self._row = conv.neutral_row(self._initial_speed)
         self._row_changed = False
         self._rt_stepper: Stepper | None = None
         self._rt_tick = 0
         self._rt_prev_u = math.nan
+        self._rt_period_ns = int(round(1e9 / self._publish_rate))
 
         # inputs as raw CDR: parsed with struct, no Python message objects per sample
         self.create_subscription(DriverInput, "driver_input", self._on_driver_raw, INPUT_QOS,
@@ -233,7 +244,16 @@ class SimNode(Node):
             self._rt_clock = (Clock(clock_type=ClockType.STEADY_TIME) if self._publish_clock
                               else self.get_clock())
             self._reset_realtime()
-            self.create_timer(1.0 / self._publish_rate, self._on_tick, clock=self._rt_clock)
+            if self.get_parameter("use_sim_time").value and not self._publish_clock:
+                self.create_timer(1.0 / self._publish_rate, self._on_tick,
+                                  clock=self._rt_clock)
+            else:
+                # a short GIL switch interval: the pacer gets the interpreter within
+                # 0.5 ms of its deadline even while a callback runs Python code
+                sys.setswitchinterval(0.0005)
+                self._pacer = threading.Thread(target=self._pace, name="sim_node_pacer",
+                                               daemon=True)
+                self._pacer.start()
         else:
             self.create_timer(0.05, self._drain)
         self.get_logger().info(
@@ -278,9 +298,10 @@ class SimNode(Node):
             return prm.refuse(str(err))
         self._vehicle_values = vehicle
         if "frame_id" in changes:
-            self._frame_id = str(changes["frame_id"])
-            self._out.set_frame_id(self._frame_id)
-            self._roll_writer.set_frame_id(self._frame_id)
+            with self._rt_lock:
+                self._frame_id = str(changes["frame_id"])
+                self._out.set_frame_id(self._frame_id)
+                self._roll_writer.set_frame_id(self._frame_id)
         return prm.accept()
 
     # ------------------------------------------------------------------- bad inputs
@@ -317,8 +338,9 @@ class SimNode(Node):
             self._drop("driver_input", problem)
             return
         if self._mode == "realtime":
-            self._row[0:5] = values
-            self._row_changed = True
+            with self._rt_lock:
+                self._row[0:5] = values
+                self._row_changed = True
             return
         if self._last_driver_ns is None or stamp <= self._last_driver_ns:
             if self._last_driver_ns is not None:
@@ -337,8 +359,9 @@ class SimNode(Node):
             self._drop("road_input", problem)
             return
         if self._mode == "realtime":
-            conv.set_road(self._row, heights)
-            self._row_changed = True
+            with self._rt_lock:
+                conv.set_road(self._row, heights)
+                self._row_changed = True
             return
         if self._last_road_ns is None or stamp <= self._last_road_ns:
             # a road stream starts: it belongs to the driver stream that starts with the
@@ -360,8 +383,10 @@ class SimNode(Node):
             self._drop("arb_command", problem)
             return
         if self._mode == "realtime":
-            conv.set_roll_moment(self._row, msg.roll_moment_front, msg.roll_moment_rear)
-            self._row_changed = True
+            with self._rt_lock:
+                conv.set_roll_moment(self._row, msg.roll_moment_front,
+                                     msg.roll_moment_rear)
+                self._row_changed = True
             return
         self._arb = (float(msg.roll_moment_front), float(msg.roll_moment_rear))
         self._arb_ns = max(self._arb_ns, conv.stamp_to_ns(msg.header.stamp))
@@ -483,26 +508,55 @@ class SimNode(Node):
         self._rt_prev_u = self._initial_speed
         self._rt_start_ns = self._rt_clock.now().nanoseconds
 
+    def _pace(self) -> None:
+        """The pacing thread: sleep to the next period's absolute deadline on the node's
+        clock, then tick. A reset moves the deadlines (it restarts the periods)."""
+        period_ns = self._rt_period_ns
+        try:
+            while not self._rt_stop.is_set():
+                with self._rt_lock:
+                    deadline_ns = self._rt_start_ns + (self._rt_tick + 1) * period_ns
+                delay = (deadline_ns - self._rt_clock.now().nanoseconds) / 1e9
+                if delay > 0.0:
+                    self._rt_stop.wait(min(delay, 0.1))
+                    continue
+                with self._rt_lock:
+                    self._on_tick()
+        except Exception as err:  # noqa: BLE001 - reported, then the node stops
+            if self._rt_stop.is_set() or not self.context.ok():
+                return  # shutting down: the publishers are gone
+            self.pacer_error = err
+            self.get_logger().fatal(f"realtime pacing stopped: {err!r}")
+            self.context.try_shutdown()
+
+    def destroy_node(self) -> None:
+        self._rt_stop.set()
+        if self._pacer is not None and self._pacer is not threading.current_thread():
+            self._pacer.join(timeout=2.0)
+        super().destroy_node()
+
     def _on_tick(self) -> None:
         """One real-time period: advance to the time elapsed since the reset (in whole
         periods, so a late or missed timer tick is caught up, never drifts) and publish
         the state stamped with the time it belongs to."""
         stepper = self._rt_stepper
         assert stepper is not None
-        period = 1.0 / self._publish_rate
-        elapsed = (self._rt_clock.now().nanoseconds - self._rt_start_ns) / 1e9
-        tick = int(round(elapsed / period))
+        period_ns = self._rt_period_ns
+        period = period_ns / 1e9
+        now_ns = self._rt_clock.now().nanoseconds
+        elapsed_ns = now_ns - self._rt_start_ns
+        # whole periods elapsed, in integers (at the pacer's deadline exactly the next
+        # tick): the published state never belongs to the future
+        tick = elapsed_ns // period_ns
         if tick > self._rt_tick + MAX_CATCH_UP_TICKS:  # the clock jumped (e.g. /clock began)
             self.get_logger().warning(
-                f"realtime: the clock jumped {elapsed - self._rt_tick * period:.3f} s "
-                "ahead; continuing from now instead of simulating the gap")
+                f"realtime: the clock jumped {(elapsed_ns - self._rt_tick * period_ns) / 1e9:.3f}"
+                " s ahead; continuing from now instead of simulating the gap")
             tick = self._rt_tick + 1
-            self._rt_start_ns = self._rt_clock.now().nanoseconds - int(round(
-                tick * period * 1e9))
+            self._rt_start_ns = now_ns - tick * period_ns
         if tick <= self._rt_tick:
-            if elapsed < 0.0:  # the clock went backwards (e.g. a replayed /clock)
-                self._rt_start_ns = self._rt_clock.now().nanoseconds - int(
-                    round(self._rt_tick * period * 1e9))
+            if elapsed_ns < 0:  # the clock went backwards (e.g. a replayed /clock)
+                self._rt_start_ns = now_ns - self._rt_tick * period_ns
             return
         t_prev = self._rt_tick * period
         try:
@@ -518,7 +572,7 @@ class SimNode(Node):
             return
         ax = (ch[CH_LONGITUDINAL_SPEED] - self._rt_prev_u) / (t - t_prev)
         self._rt_prev_u = float(ch[CH_LONGITUDINAL_SPEED])
-        sim_ns = int(round(t * 1e9))
+        sim_ns = tick * period_ns
         if self._clock_pub is not None:
             stamp = sim_ns
             self._clock_pub.publish(ClockMsg(clock=conv.ns_to_stamp(stamp)))
@@ -608,7 +662,8 @@ class SimNode(Node):
         self._run = None
         self._run_epoch = -1
         if self._mode == "realtime":
-            self._reset_realtime()
+            with self._rt_lock:
+                self._reset_realtime()
         response.success = True
         response.message = (f"reset: model {self._model}, dt {self._dt:g} s, initial speed "
                             f"{speed:g} m/s")
@@ -650,7 +705,12 @@ def main(args: list[str] | None = None) -> None:
     try:
         with rclpy.init(args=args):
             node = SimNode()
-            rclpy.spin(node)
+            try:
+                rclpy.spin(node)
+            finally:
+                node.destroy_node()
+            if node.pacer_error is not None:
+                raise SystemExit(1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (VrsError, ParameterException) as err:  # bad parameters or bag: one clear line
