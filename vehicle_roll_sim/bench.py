@@ -36,6 +36,25 @@ def _best_of(repeats: int, run: Callable[[], float]) -> float:
     return min(run() for _ in range(repeats))
 
 
+def bench_machine_reference(*, repeats: int = 9) -> dict[str, float]:
+    """How fast this machine runs plain Python right now: ns per iteration of a
+    ``for`` loop that adds integers (about 60-80 ns on an idle 2 GHz Xeon core). A shared
+    VM's speed changes with its host's load; this number lets runs on different days be
+    compared (every other number here scales with it, roughly)."""
+    def once() -> float:
+        started = time.perf_counter()
+        total = 0
+        for i in range(2_000_000):
+            total += i
+        return time.perf_counter() - started
+
+    times = [once() for _ in range(repeats)]
+    # the median, not the best: this is the machine's speed during the run, the
+    # context every other (best-of) number was taken in
+    return {"machine_python_loop_ns": float(np.median(times)) / 2_000_000 * 1e9,
+            "machine_python_loop_best_ns": min(times) / 2_000_000 * 1e9}
+
+
 def bench_real_time_factor(*, repeats: int = 20) -> dict[str, float]:
     """Simulated seconds per wall second of one run on one core, both models."""
     params = VehicleParameters()
@@ -171,6 +190,7 @@ def _node_benchmark(name: str) -> Callable[[], dict[str, Any]]:
 
 
 BENCHMARKS: dict[str, Callable[[], dict[str, Any]]] = {
+    "machine_reference": bench_machine_reference,
     "real_time_factor": bench_real_time_factor,
     "batch": bench_batch,
     "commonroad": bench_commonroad,

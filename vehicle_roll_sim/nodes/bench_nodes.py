@@ -365,8 +365,10 @@ def bench_realtime_jitter(*, seconds: float = 10.0) -> dict[str, float]:
 
 
 def bench_player_throughput(*, duration: float = 10.0) -> dict[str, float]:
-    """Player at rate 0 with no simulator: messages per second, all received?"""
-    from rclpy.qos import QoSProfile
+    """Player at rate 0 with no simulator (as fast as possible) into a reliable keep-all
+    subscriber in another process, which back-pressures the player rather than drop:
+    messages per second, and the share received (1.0: nothing lost)."""
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
     from vehicle_roll_sim_msgs.msg import DriverInput, RoadInput, RollState
 
@@ -382,15 +384,21 @@ def bench_player_throughput(*, duration: float = 10.0) -> dict[str, float]:
                     with lock:
                         counts[topic] += 1
 
-                node.create_subscription(kind, "/" + topic, count, QoSProfile(depth=1000))
+                # raw: the count, not Python deserialisation, is what this process does
+                node.create_subscription(kind, "/" + topic, count, QoSProfile(
+                    history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE),
+                    raw=True)
             player = Proc(node_command("benchmark_player_node", "-p", f"bag:={bag}", "-p",
                                        "rate:=0.0"), domain, Path(tmp) / "player.log")
             procs.append(player)
             line = player.wait_for(r"playback done: .*", timeout=300.0)[0]
-            time.sleep(1.0)
-    match = re.search(r"(\d+) messages, [\d.]+ s of bag in ([\d.]+) s", line)
-    assert match is not None, line
-    messages, wall = int(match.group(1)), float(match.group(2))
+            match = re.search(r"(\d+) messages, [\d.]+ s of bag in ([\d.]+) s", line)
+            assert match is not None, line
+            messages, wall = int(match.group(1)), float(match.group(2))
+            # the subscriber takes what DDS has delivered into its history at its own pace
+            deadline = time.monotonic() + 60.0
+            while sum(counts.values()) < messages and time.monotonic() < deadline:
+                time.sleep(0.1)
     return {"player_messages_per_s": messages / wall,
             "player_received_fraction": sum(counts.values()) / messages}
 

@@ -46,9 +46,10 @@ from typing import Any
 import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.publisher import Publisher
-from rclpy.qos import QoSProfile
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
@@ -58,12 +59,18 @@ from vehicle_roll_sim.errors import BagError, VrsError
 from vehicle_roll_sim.nodes import parameters as prm
 from vehicle_roll_sim.nodes import prefer_synchronous_publishing
 from vehicle_roll_sim.nodes.conversions import ns_to_stamp, stamp_of_cdr, stamp_to_ns
-from vehicle_roll_sim.nodes.sim_node import INPUT_QOS
 from vehicle_roll_sim_msgs.msg import DriverInput, RoadInput, RollState
 
 NODE_NAME = "benchmark_player_node"
 SETTLE_S = 0.5  # after the subscribers appear, so that their graph sees us as well
 LOCKSTEP_DISCOVERY_S = 2.0  # rate 0: how long to look for the simulator's roll_state
+# Reliable keep-all writers: a sample leaves the writer's history only once every reliable
+# subscriber has it, so a subscriber that falls behind slows the player down (see
+# BenchmarkPlayer.send) instead of losing samples, which a keep-last writer overwrites.
+PLAYER_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL,
+                        reliability=ReliabilityPolicy.RELIABLE)
+BACKPRESSURE_RETRY_S = 0.001  # a full reliable writer: try again after this long
+BACKPRESSURE_WARN_S = 2.0  # ... and say so when a subscriber has held it this long
 
 
 @dataclass
@@ -156,10 +163,10 @@ class BenchmarkPlayer(Node):
         self._bag = path
         publish_clock = bool(self.get_parameter("publish_clock").value)
         self._pubs: dict[str, Publisher] = {
-            "road_input": self.create_publisher(RoadInput, "road_input", INPUT_QOS),
-            "driver_input": self.create_publisher(DriverInput, "driver_input", INPUT_QOS),
+            "road_input": self.create_publisher(RoadInput, "road_input", PLAYER_QOS),
+            "driver_input": self.create_publisher(DriverInput, "driver_input", PLAYER_QOS),
             "benchmark/roll_state": self.create_publisher(RollState, "benchmark/roll_state",
-                                                          INPUT_QOS),
+                                                          PLAYER_QOS),
         }
         self._clock_pub = (self.create_publisher(ClockMsg, "/clock", QoSProfile(depth=10))
                            if publish_clock else None)
@@ -208,6 +215,31 @@ class BenchmarkPlayer(Node):
         self._thread.join(timeout=5.0)
 
     # --------------------------------------------------------------------- playback
+    def send(self, publisher: Publisher, msg: Any) -> bool:
+        """Publish without losing the message: a reliable writer whose history is full of
+        samples a slow subscriber has not acknowledged refuses the sample (rmw_fastrtps:
+        "cannot publish data" after its blocking time), so wait and try again: as fast as
+        possible means as fast as the slowest reliable subscriber takes it. False when
+        the player is stopping."""
+        waiting_since: float | None = None
+        warned = 0.0
+        while True:
+            try:
+                publisher.publish(msg)
+                return True
+            except _rclpy.RCLError as err:
+                if self._stop.is_set() or not self.context.ok():
+                    return False
+                now = time.monotonic()
+                if waiting_since is None:
+                    waiting_since = now
+                elif now - waiting_since - warned > BACKPRESSURE_WARN_S:
+                    warned = now - waiting_since
+                    self.get_logger().warning(
+                        f"{publisher.topic_name}: a subscriber has not taken samples for "
+                        f"{warned:.1f} s ({err}); still trying")
+                time.sleep(BACKPRESSURE_RETRY_S)
+
     def _param(self, name: str) -> Any:
         return self.get_parameter(name).value
 
@@ -292,9 +324,10 @@ class BenchmarkPlayer(Node):
                 if delay > 0.0 and self._restart.wait(delay):
                     return False
             if self._clock_pub is not None:
-                self._clock_pub.publish(ClockMsg(clock=ns_to_stamp(sample.stamp_ns)))
+                self.send(self._clock_pub, ClockMsg(clock=ns_to_stamp(sample.stamp_ns)))
             for key, msg in sample.messages:
-                pubs[key].publish(msg)
+                if not self.send(pubs[key], msg):
+                    return False
             n_messages += len(sample.messages)
             if lockstep and sample.has_driver:
                 sent.append(sample.stamp_ns)
@@ -372,17 +405,19 @@ class _LockstepPass:
         self.pump()
 
     def pump(self) -> None:
-        pubs = self._player._pubs
-        clock = self._player._clock_pub
+        player = self._player
+        pubs = player._pubs
+        clock = player._clock_pub
         samples = self._samples
         while self._next < len(samples):
             sample = samples[self._next]
             if sample.has_driver and len(self.outstanding) >= self._window:
                 return
             if clock is not None:
-                clock.publish(ClockMsg(clock=ns_to_stamp(sample.stamp_ns)))
+                player.send(clock, ClockMsg(clock=ns_to_stamp(sample.stamp_ns)))
             for key, msg in sample.messages:
-                pubs[key].publish(msg)
+                if not player.send(pubs[key], msg):
+                    return  # stopping
             if sample.has_driver:
                 self.outstanding.append(sample.stamp_ns)
             self._next += 1
