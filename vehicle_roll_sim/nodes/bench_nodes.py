@@ -347,9 +347,7 @@ def bench_realtime_jitter(*, seconds: float = 10.0) -> dict[str, float]:
             stamps.clear()
             arrivals.clear()
             published.clear()
-            window_start = time.monotonic()
             time.sleep(seconds)
-            window = time.monotonic() - window_start
             floor_out, _ = floor.communicate(timeout=60.0)
     period = 0.01
     steps = np.diff(np.array(stamps))
@@ -360,7 +358,8 @@ def bench_realtime_jitter(*, seconds: float = 10.0) -> dict[str, float]:
             "realtime_100hz_p99_arrival_period_error_ms": float(
                 np.percentile(arrival_err, 99)),
             "realtime_100hz_caught_up_fraction": float(np.mean(steps > 10_000_000)),
-            "realtime_100hz_messages_per_s": float(len(stamps)) / window,
+            "realtime_100hz_messages_per_s": (len(published) - 1) / (
+                (published[-1] - published[0]) / 1e9),  # the node's own publish rate
             "sleep_loop_100hz_p99_error_ms": float(floor_out.split()[-1])}
 
 
