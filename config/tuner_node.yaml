@@ -25,7 +25,9 @@
     # failures (s; may be changed while it runs): a call unanswered for call_timeout drops
     # the node from the pool and restarts its design on another node; a dropped node is
     # tried again every retry_interval (0 = never); with no node in the pool for
-    # wait_timeout (at start, or when all are gone) the run fails (exit 1)
+    # wait_timeout (at start, or when all are gone) the run fails (exit 1); once one node
+    # has joined, the first generation waits up to start_grace for the others
     call_timeout: 10.0
     retry_interval: 5.0
     wait_timeout: 30.0
+    start_grace: 10.0

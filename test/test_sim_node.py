@@ -4,6 +4,7 @@ and 1000 resets without a leak."""
 
 from __future__ import annotations
 
+import contextlib
 import math
 import threading
 import time
@@ -46,6 +47,15 @@ LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 def _sim(mode: str, *extra: str) -> list[str]:
     return executable_command("sim_node", "--ros-args", "--params-file", str(CONFIG),
                               "-p", f"mode:={mode}", *[a for e in extra for a in ("-p", e)])
+
+
+@contextlib.contextmanager
+def _realtime_sim(domain_id: int, log_dir: Path, *overrides: str) -> Iterator[RosTestNode]:
+    """A realtime sim_node process (parameters ``name:=value``) and a test node."""
+    with running_node(_sim("realtime", *overrides), domain_id=domain_id, log_dir=log_dir,
+                      ready="sim_node ready"), \
+            ros_test_node(domain_id=domain_id) as rt:
+        yield rt
 
 
 @pytest.fixture
@@ -268,10 +278,8 @@ def test_run_scenario_equals_engine(lockstep_sim: tuple[NodeProcess, RosTestNode
 
 
 def test_realtime_imu_and_clock(ros_domain_id: int, node_log_dir: Path) -> None:
-    with running_node(_sim("realtime", "initial_speed:=10.0", "publish_clock:=true"),
-                      domain_id=ros_domain_id, log_dir=node_log_dir,
-                      ready="sim_node ready"), \
-            ros_test_node(domain_id=ros_domain_id) as rt:
+    with _realtime_sim(ros_domain_id, node_log_dir, "initial_speed:=10.0",
+                       "publish_clock:=true") as rt:
         imu = rt.collect(Imu, "imu", QOS)
         clock = rt.collect(Clock, "/clock", QOS)
         states = rt.collect(RollState, "roll_state", QOS)
@@ -300,10 +308,8 @@ def test_realtime_imu_and_clock(ros_domain_id: int, node_log_dir: Path) -> None:
 def test_realtime_pacing_on_the_wall_clock(ros_domain_id: int, node_log_dir: Path) -> None:
     """The pacing thread: 50 Hz of whole periods on the node's (system) clock, stamped
     close to the time they were published."""
-    with running_node(_sim("realtime", "initial_speed:=10.0", "publish_rate:=50.0"),
-                      domain_id=ros_domain_id, log_dir=node_log_dir,
-                      ready="sim_node ready"), \
-            ros_test_node(domain_id=ros_domain_id) as rt:
+    with _realtime_sim(ros_domain_id, node_log_dir, "initial_speed:=10.0",
+                       "publish_rate:=50.0") as rt:
         states = rt.collect(RollState, "roll_state", QOS)
         rt.wait_for_messages(states, 5, timeout=15.0)
         states.clear()
@@ -323,10 +329,8 @@ def test_realtime_pacing_on_the_wall_clock(ros_domain_id: int, node_log_dir: Pat
 
 def test_realtime_follows_sim_time(ros_domain_id: int, node_log_dir: Path) -> None:
     """With use_sim_time the ticks follow /clock (a ROS timer), whatever the wall time."""
-    with running_node(_sim("realtime", "initial_speed:=10.0", "use_sim_time:=true"),
-                      domain_id=ros_domain_id, log_dir=node_log_dir,
-                      ready="sim_node ready"), \
-            ros_test_node(domain_id=ros_domain_id) as rt:
+    with _realtime_sim(ros_domain_id, node_log_dir, "initial_speed:=10.0",
+                       "use_sim_time:=true") as rt:
         states = rt.collect(RollState, "roll_state", QOS)
         clock_pub = rt.node.create_publisher(Clock, "/clock", QoSProfile(depth=10))
         start_ns = 500 * 1_000_000_000

@@ -157,7 +157,10 @@ def test_a_killed_and_a_stalled_sim_node_lose_nothing(
         tuner = start_tuner(ros_domain_id, node_log_dir, small_config, out,
                             f"generations:={generations}", "call_timeout:=2.0",
                             "retry_interval:=0.5")
+        # the first generation starts with the whole pool (start_grace)
+        tuner.wait_for_log(r"sim node /sim1/sim_node joined the pool", 60.0)
         tuner.wait_for_log(rf"generation 1/{generations}", 60.0)
+        assert "2 sim node(s) in the pool" in tuner.log_text(), tuner.log_tail()
         os.killpg(sims[1].pid, signal.SIGKILL)
         tuner.wait_for_log(r"sim node /sim1/sim_node did not answer", 30.0)
         os.killpg(sims[0].pid, signal.SIGSTOP)

@@ -25,7 +25,10 @@ Pool members and failures:
   the base vehicle; its first simulation loads numba's compiled code and may take
   seconds, so the two warm-up calls may take up to ``JOIN_TIMEOUT`` s or
   ``call_timeout``, whichever is longer; setting dt is a normal call). Until the first
-  node joins, ``evaluate`` waits at most ``wait_timeout`` s.
+  node joins, ``evaluate`` waits at most ``wait_timeout`` s; once one has joined, the
+  first ``evaluate`` waits up to ``start_grace`` s more for the others, so that a run
+  starts with the whole pool rather than with whichever node was discovered first
+  (each first join is logged).
 * A service call that gets no response within ``call_timeout`` s, or whose server vanishes
   from the ROS graph while the call is in flight, drops the node from the pool (logged as
   a warning); the design it was simulating starts again from its first reset on another
@@ -184,12 +187,13 @@ class RosEvaluator:
     """Scores designs on a pool of sim nodes (see the module docstring).
 
     ``sim_nodes`` are fully qualified node names ('/sim0/sim_node'); ``call_timeout``,
-    ``wait_timeout`` and ``retry_interval`` (s) may be changed between calls.
+    ``wait_timeout``, ``retry_interval`` and ``start_grace`` (s) may be changed between
+    calls.
     """
 
     def __init__(self, node: Node, setup: TuningSetup, sim_nodes: Sequence[str], *,
                  call_timeout: float = 10.0, wait_timeout: float = 30.0,
-                 retry_interval: float = 5.0) -> None:
+                 retry_interval: float = 5.0, start_grace: float = 10.0) -> None:
         if not sim_nodes:
             raise ValueError("RosEvaluator needs at least one sim node")
         if len(set(sim_nodes)) != len(sim_nodes):
@@ -198,6 +202,9 @@ class RosEvaluator:
         self.call_timeout = float(call_timeout)
         self.wait_timeout = float(wait_timeout)
         self.retry_interval = float(retry_interval)
+        self.start_grace = float(start_grace)
+        self._started = False  # the first evaluate has started its jobs
+        self._first_joined: float | None = None
         self._node = node
         self._log = node.get_logger()
         self._runs = (run_request(setup.handling), run_request(setup.ride))
@@ -362,9 +369,14 @@ class RosEvaluator:
         if sim.join_step < 3:
             self._join(sim, now)
             return
+        sim.state, sim.reason = _State.IDLE, ""
         if sim.dropped_before:
             self._log.info(f"sim node {sim.name} is back in the pool")
-        sim.state, sim.reason = _State.IDLE, ""
+        else:
+            if self._first_joined is None:
+                self._first_joined = now
+            self._log.info(f"sim node {sim.name} joined the pool ({len(self.pool)} of "
+                           f"{len(self._sims)})")
 
     # ------------------------------------------------------------------------- evaluate
     def evaluate(self, designs: np.ndarray) -> np.ndarray:
@@ -411,8 +423,12 @@ class RosEvaluator:
                 raise ExternalShutdownException()
             now = time.monotonic()
             self._poll(pending, now)
+            if not self._started and self._first_joined is not None and (
+                    len(self.pool) == len(self._sims)
+                    or now - self._first_joined >= self.start_grace):
+                self._started = True
             for sim in self._sims:
-                if sim.state == _State.IDLE and pending:
+                if self._started and sim.state == _State.IDLE and pending:
                     self._start(sim, pending.popleft(), now)
             if any(s.state in (_State.IDLE, _State.BUSY) for s in self._sims):
                 empty_since = None

@@ -29,7 +29,9 @@ Parameters (read-only once the node runs, except the three timeouts):
 * ``call_timeout`` (s): a service call unanswered for this long drops its sim node from
   the pool and restarts its design on another node; ``retry_interval`` (s, 0 = never):
   how often a dropped node is tried again; ``wait_timeout`` (s): how long the tuner waits
-  with no sim node in the pool (at start, or when all are gone) before it fails.
+  with no sim node in the pool (at start, or when all are gone) before it fails;
+  ``start_grace`` (s): once one sim node has joined, how long the first generation waits
+  for the other named ones (it starts as soon as all have joined).
 * ``resume`` (bool): continue the run whose checkpoint is in ``out_dir``.
 """
 
@@ -73,6 +75,8 @@ TIMEOUTS = {  # name: (default, minimum, maximum, description); settable at run 
                      "(at start or when all are gone) before it fails"),
     "retry_interval": (5.0, 0.0, 3600.0, "s between attempts to take a dropped sim node "
                        "back; 0 = never"),
+    "start_grace": (10.0, 0.0, 3600.0, "s the first generation waits, once one sim node has "
+                    "joined, for the other named sim nodes to join"),
 }
 EXIT_BAD_INPUT, EXIT_FAILED = 2, 1
 
@@ -210,7 +214,8 @@ class TunerNode(Node):
             sims = [sim_node_name(ns, v["sim_node_name"]) for ns in v["sim_namespaces"]]
             self.evaluator = RosEvaluator(
                 self, config.setup, sims, call_timeout=v["call_timeout"],
-                wait_timeout=v["wait_timeout"], retry_interval=v["retry_interval"])
+                wait_timeout=v["wait_timeout"], retry_interval=v["retry_interval"],
+                start_grace=v["start_grace"])
         except TuningConfigError as err:
             log.error(f"tuner_node: {err}")
             return EXIT_BAD_INPUT
