@@ -29,11 +29,14 @@ def test_bundled_bag_matches_the_model(name: str, speed_kmh: float) -> None:
 
 
 def test_bundled_bags_decode_with_mcap_ros2() -> None:
-    from mcap_ros2.reader import read_ros2_messages
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
 
     mcap = next((ROOT / "bags" / "roll_bump_20kmh").glob("*.mcap"))
-    heights = [m.ros_msg.height[0] for m in read_ros2_messages(str(mcap),
-                                                                topics=["/benchmark/road_input"])]
+    with mcap.open("rb") as handle:
+        reader = make_reader(handle, decoder_factories=[DecoderFactory()])
+        heights = [decoded.height[0] for _s, _c, _m, decoded
+                   in reader.iter_decoded_messages(topics=["/benchmark/road_input"])]
     benchmark = read_benchmark_bag(ROOT / "bags" / "roll_bump_20kmh")
     np.testing.assert_array_equal(heights, benchmark.inputs.road_height[:, 0])
     assert max(heights) == pytest.approx(0.075, rel=1e-3)

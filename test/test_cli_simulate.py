@@ -67,7 +67,8 @@ def test_bad_arguments_exit_2_with_one_line(args: list[str], message: str) -> No
 
 def test_bag_output_reads_back_with_rosbags_and_mcap(tmp_path: Path,
                                                       capsys: pytest.CaptureFixture[str]) -> None:
-    from mcap_ros2.reader import read_ros2_messages
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
     from rosbags.highlevel import AnyReader
 
     out = tmp_path / "run"
@@ -83,7 +84,10 @@ def test_bag_output_reads_back_with_rosbags_and_mcap(tmp_path: Path,
     assert max(abs(r) for r in roll) == pytest.approx(info["peak_roll_deg"] / 57.29577951308232,
                                                       rel=1e-9)
     mcap = next(out.glob("*.mcap"))
-    wheels = [m.ros_msg for m in read_ros2_messages(str(mcap), topics=["/wheel_states"])]
+    with mcap.open("rb") as handle:
+        reader = make_reader(handle, decoder_factories=[DecoderFactory()])
+        wheels = [decoded for _s, _c, _m, decoded
+                  in reader.iter_decoded_messages(topics=["/wheel_states"])]
     assert len(wheels) == 1201 and len(wheels[0].normal_force) == 4
 
 
