@@ -46,7 +46,6 @@ from typing import Any
 import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -59,6 +58,7 @@ from vehicle_roll_sim.errors import BagError, VrsError
 from vehicle_roll_sim.nodes import parameters as prm
 from vehicle_roll_sim.nodes import prefer_synchronous_publishing
 from vehicle_roll_sim.nodes.conversions import ns_to_stamp, stamp_of_cdr, stamp_to_ns
+from vehicle_roll_sim.nodes.publishing import publish_reliably
 from vehicle_roll_sim_msgs.msg import DriverInput, RoadInput, RollState
 
 NODE_NAME = "benchmark_player_node"
@@ -66,11 +66,9 @@ SETTLE_S = 0.5  # after the subscribers appear, so that their graph sees us as w
 LOCKSTEP_DISCOVERY_S = 2.0  # rate 0: how long to look for the simulator's roll_state
 # Reliable keep-all writers: a sample leaves the writer's history only once every reliable
 # subscriber has it, so a subscriber that falls behind slows the player down (see
-# BenchmarkPlayer.send) instead of losing samples, which a keep-last writer overwrites.
+# publishing.publish_reliably) instead of losing samples, which a keep-last writer overwrites.
 PLAYER_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL,
                         reliability=ReliabilityPolicy.RELIABLE)
-BACKPRESSURE_RETRY_S = 0.001  # a full reliable writer: try again after this long
-BACKPRESSURE_WARN_S = 2.0  # ... and say so when a subscriber has held it this long
 
 
 @dataclass
@@ -216,29 +214,9 @@ class BenchmarkPlayer(Node):
 
     # --------------------------------------------------------------------- playback
     def send(self, publisher: Publisher, msg: Any) -> bool:
-        """Publish without losing the message: a reliable writer whose history is full of
-        samples a slow subscriber has not acknowledged refuses the sample (rmw_fastrtps:
-        "cannot publish data" after its blocking time), so wait and try again: as fast as
-        possible means as fast as the slowest reliable subscriber takes it. False when
-        the player is stopping."""
-        waiting_since: float | None = None
-        warned = 0.0
-        while True:
-            try:
-                publisher.publish(msg)
-                return True
-            except _rclpy.RCLError as err:
-                if self._stop.is_set() or not self.context.ok():
-                    return False
-                now = time.monotonic()
-                if waiting_since is None:
-                    waiting_since = now
-                elif now - waiting_since - warned > BACKPRESSURE_WARN_S:
-                    warned = now - waiting_since
-                    self.get_logger().warning(
-                        f"{publisher.topic_name}: a subscriber has not taken samples for "
-                        f"{warned:.1f} s ({err}); still trying")
-                time.sleep(BACKPRESSURE_RETRY_S)
+        """Publish without losing the message (a slow subscriber slows the player down);
+        False when the player is stopping."""
+        return publish_reliably(self, publisher, msg, self._stop.is_set)
 
     def _param(self, name: str) -> Any:
         return self.get_parameter(name).value

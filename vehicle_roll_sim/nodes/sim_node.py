@@ -5,7 +5,8 @@ Topics (relative names, so namespaces work):
 * subscribes ``driver_input`` (DriverInput), ``road_input`` (RoadInput), ``arb_command``
   (AntiRollBarCommand): reliable, volatile, keep last 1000;
 * publishes ``roll_state`` (RollState), ``wheel_states`` (WheelStates), ``imu``
-  (sensor_msgs/Imu): reliable, keep last 1000; ``~/dropped_input_count``
+  (sensor_msgs/Imu): reliable, keep last 1000 (a sample the writer refuses because a
+  subscriber is behind is retried, see ``publishing``); ``~/dropped_input_count``
   (std_msgs/UInt64, transient local, depth 1): how many input messages were dropped
   because a value was non-finite or out of range (also logged, throttled);
   ``/clock`` when ``publish_clock`` is true.
@@ -105,6 +106,7 @@ from vehicle_roll_sim.model14 import (
 from vehicle_roll_sim.nodes import conversions as conv
 from vehicle_roll_sim.nodes import parameters as prm
 from vehicle_roll_sim.nodes import prefer_synchronous_publishing
+from vehicle_roll_sim.nodes.publishing import publish_reliably
 from vehicle_roll_sim.params import PARAMETER_NAMES, PARAMETER_SPECS, VehicleParameters
 from vehicle_roll_sim_msgs.msg import (
     AntiRollBarCommand,
@@ -592,12 +594,14 @@ class SimNode(Node):
                   self._wheel_pub.get_subscription_count() > 0,
                   self._imu_pub.get_subscription_count() > 0)
         out.fill(stamp, ch, pitch_rate, ax_body, False, wanted[1], wanted[2])
+        stopping = self._rt_stop.is_set
         if wanted[0]:
-            self._roll_pub.publish(self._roll_writer.serialise(stamp, ch))
+            publish_reliably(self, self._roll_pub, self._roll_writer.serialise(stamp, ch),
+                             stopping)
         if wanted[1]:
-            self._wheel_pub.publish(out.wheel_states)
+            publish_reliably(self, self._wheel_pub, out.wheel_states, stopping)
         if wanted[2]:
-            self._imu_pub.publish(out.imu)
+            publish_reliably(self, self._imu_pub, out.imu, stopping)
 
     # --------------------------------------------------------------------- services
     def _effective(self, response: Any) -> None:

@@ -1,0 +1,44 @@
+"""Publishing that a slow subscriber cannot break.
+
+A reliable writer whose history is full of samples a subscriber has not acknowledged
+refuses the next one (rmw_fastrtps: "cannot publish data" after its blocking time), and
+rclpy raises. :func:`publish_reliably` waits and tries again instead, so a subscriber that
+falls behind slows the publisher down rather than losing samples or ending the node.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import Any
+
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.node import Node
+from rclpy.publisher import Publisher
+
+RETRY_S = 0.001  # a refused sample: try again after this long
+WARN_S = 2.0  # ... and say so every this long while a subscriber holds it up
+
+
+def publish_reliably(node: Node, publisher: Publisher, msg: Any,
+                     stopping: Callable[[], bool] = lambda: False) -> bool:
+    """Publish ``msg``, retrying while the writer refuses it. False (not published) when
+    ``stopping()`` turns true or the node's context shuts down meanwhile."""
+    waiting_since: float | None = None
+    warned = 0.0
+    while True:
+        try:
+            publisher.publish(msg)
+            return True
+        except _rclpy.RCLError as err:
+            if stopping() or not node.context.ok():
+                return False
+            now = time.monotonic()
+            if waiting_since is None:
+                waiting_since = now
+            elif now - waiting_since - warned > WARN_S:
+                warned = now - waiting_since
+                node.get_logger().warning(
+                    f"{publisher.topic_name}: a subscriber has not taken samples for "
+                    f"{warned:.1f} s ({err}); still trying")
+            time.sleep(RETRY_S)
