@@ -15,7 +15,6 @@ from rclpy.qos import QoSProfile
 from ros_helpers import REPO_ROOT, executable_command, ros_test_node, running_node
 
 from vehicle_roll_sim.bag import read_benchmark_bag
-from vehicle_roll_sim.engine import Stepper, _input_columns, simulate
 from vehicle_roll_sim.nodes.arb_controller_node import (
     DEFAULT_FRONT_SHARE,
     DEFAULT_KD,
@@ -24,7 +23,8 @@ from vehicle_roll_sim.nodes.arb_controller_node import (
     control_law,
 )
 from vehicle_roll_sim.nodes.conversions import ns_to_stamp
-from vehicle_roll_sim.params import GRAVITY, VehicleParameters, load_vehicle_file
+from vehicle_roll_sim.physics.engine import Stepper, _input_columns, simulate
+from vehicle_roll_sim.physics.params import GRAVITY, VehicleParameters, load_vehicle_file
 from vehicle_roll_sim.series import InputSeries
 from vehicle_roll_sim_msgs.msg import AntiRollBarCommand, DriverInput, RollState
 

@@ -467,7 +467,7 @@ def test_format_float_is_a_yaml_float() -> None:
 
 @needs_carsim
 def test_vehicle_file_loads_in_the_simulator(tmp_path: Path) -> None:
-    params_module = pytest.importorskip("vehicle_roll_sim.params")
+    params_module = pytest.importorskip("vehicle_roll_sim.physics.params")
     vehicle = read_vehicle_parameters(real_par("export_csv_dlc120_cclass"))
     path = write_vehicle_file(
         tmp_path / "vehicle.yaml",

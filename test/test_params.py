@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from vehicle_roll_sim.errors import ParameterError
-from vehicle_roll_sim.params import (
+from vehicle_roll_sim.physics.params import (
     PAPER_DESIGN_VARIABLES,
     PARAMETER_SPECS,
     VehicleParameters,

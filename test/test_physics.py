@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from vehicle_roll_sim.engine import DEFAULT_DT, simulate
-from vehicle_roll_sim.model4 import axle_cornering_stiffness
-from vehicle_roll_sim.params import GRAVITY, VehicleParameters
-from vehicle_roll_sim.scenarios import (
+from vehicle_roll_sim.physics.engine import DEFAULT_DT, simulate
+from vehicle_roll_sim.physics.model4 import axle_cornering_stiffness
+from vehicle_roll_sim.physics.params import GRAVITY, VehicleParameters
+from vehicle_roll_sim.physics.scenarios import (
     ISO_3888_1_LANES,
     make_scenario,
     understeer_gradient,

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from vehicle_roll_sim.errors import ScenarioError
-from vehicle_roll_sim.params import VehicleParameters
-from vehicle_roll_sim.scenarios import (
+from vehicle_roll_sim.physics.params import VehicleParameters
+from vehicle_roll_sim.physics.scenarios import (
     ISO_3888_1_PATH,
     ISO_8608_CLASSES,
     SCENARIOS,

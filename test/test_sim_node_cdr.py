@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 
-from vehicle_roll_sim.model14 import N_CHANNELS, ROLL_STATE_CHANNELS
 from vehicle_roll_sim.nodes import conversions as conv
+from vehicle_roll_sim.physics.layout import N_CHANNELS, ROLL_STATE_CHANNELS
 from vehicle_roll_sim_msgs.msg import DriverInput, RoadInput, RollState
 
 

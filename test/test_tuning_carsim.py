@@ -15,7 +15,7 @@ import yaml
 
 from vehicle_roll_sim.bag import read_benchmark_bag
 from vehicle_roll_sim.cli import main as vrs
-from vehicle_roll_sim.params import load_vehicle_file
+from vehicle_roll_sim.physics.params import load_vehicle_file
 from vehicle_roll_sim.tuning.results import read_pareto_csv
 
 ROOT = Path(__file__).resolve().parents[1]

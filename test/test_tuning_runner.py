@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from vehicle_roll_sim.errors import TuningConfigError
-from vehicle_roll_sim.params import VehicleParameters
+from vehicle_roll_sim.physics.params import VehicleParameters
 from vehicle_roll_sim.tuning.design import DesignVariable, TuningSetup
 from vehicle_roll_sim.tuning.evaluators import Evaluator, InProcessEvaluator
 from vehicle_roll_sim.tuning.objectives import DIVERGED_OBJECTIVE
@@ -49,7 +49,7 @@ def test_in_process_evaluator_is_an_evaluator(small_setup: TuningSetup) -> None:
     assert objectives.shape == (2, 2)
     assert np.all(np.isfinite(objectives)) and np.all(objectives > 0.0)
     # the same as scoring the series of single simulations through the shared function
-    from vehicle_roll_sim.engine import simulate
+    from vehicle_roll_sim.physics.engine import simulate
     params = small_setup.parameters(small_setup.initial)
     series = [simulate(params, c.inputs, model=small_setup.model, dt=small_setup.dt,
                        output_time=c.output_time, initial_speed=c.start_speed)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vehicle_roll_sim.params import VehicleParameters
+from vehicle_roll_sim.physics.params import VehicleParameters
 from vehicle_roll_sim.tuning.evaluators import InProcessEvaluator
 from vehicle_roll_sim.tuning.runner import NsgaSettings, run_tuning
 from vehicle_roll_sim.tuning.selection import non_dominated_mask

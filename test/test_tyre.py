@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from vehicle_roll_sim.params import VehicleParameters
-from vehicle_roll_sim.tyre import cornering_stiffness, tyre_coefficients, tyre_forces
+from vehicle_roll_sim.physics.params import VehicleParameters
+from vehicle_roll_sim.physics.tyre import cornering_stiffness, tyre_coefficients, tyre_forces
 
 P = VehicleParameters()
 TC = np.array(tyre_coefficients(P))

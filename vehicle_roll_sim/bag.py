@@ -36,6 +36,7 @@ import numpy as np
 import yaml
 
 from vehicle_roll_sim.errors import BagError, ScenarioError
+from vehicle_roll_sim.paths import source_root
 from vehicle_roll_sim.series import ROLL_FIELDS, InputSeries, RollSeries
 
 if TYPE_CHECKING:
@@ -107,7 +108,7 @@ def message_definition_dirs() -> list[Path]:
     env = os.environ.get(MSG_DIR_ENV)
     if env:
         candidates.append(Path(env))
-    candidates.append(Path(__file__).resolve().parents[1] / "msg_defs" / "msg")
+    candidates.append(source_root() / "msg_defs" / "msg")
     prefixes = [p for p in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p]
     prefixes.append(sys.prefix)
     for prefix in prefixes:

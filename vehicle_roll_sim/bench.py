@@ -17,9 +17,10 @@ from typing import Any
 import numba as nb
 import numpy as np
 
-from vehicle_roll_sim.engine import simulate, simulate_batch
-from vehicle_roll_sim.params import VehicleParameters
-from vehicle_roll_sim.scenarios import make_scenario
+from vehicle_roll_sim.paths import shared_carsim_dir
+from vehicle_roll_sim.physics.engine import simulate, simulate_batch
+from vehicle_roll_sim.physics.params import VehicleParameters
+from vehicle_roll_sim.physics.scenarios import make_scenario
 from vehicle_roll_sim.series import InputSeries
 
 BENCH_SPEED_KMH = 70.0
@@ -150,11 +151,7 @@ CARSIM_ROUGH_ROAD = "vhf_rough_road_accel"
 
 def _shared_carsim() -> Path | None:
     """``../shared/carsim`` beside the repository (test fixtures; not part of the package)."""
-    for root in (Path(__file__).resolve().parents[2], Path.cwd().parent):
-        candidate = root / "shared" / "carsim"
-        if candidate.is_dir():
-            return candidate
-    return None
+    return shared_carsim_dir()
 
 
 def bench_carsim_import(*, repeats: int = 5) -> dict[str, Any]:

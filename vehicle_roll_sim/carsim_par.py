@@ -34,7 +34,7 @@ import yaml
 
 from vehicle_roll_sim.carsim.units import Dimension, UnitError, parse_unit
 from vehicle_roll_sim.errors import CarsimError, ParameterError
-from vehicle_roll_sim.params import SIM_NODE_KEY
+from vehicle_roll_sim.physics.params import SIM_NODE_KEY
 
 # --------------------------------------------------------------------------------- parsing
 

@@ -29,7 +29,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import IO, Any
 
-ROOT = Path(__file__).resolve().parents[1]
+from vehicle_roll_sim.paths import source_root
+
+ROOT = source_root()
 DEFAULT_GENERATIONS = 120  # about 2 minutes of the demo's 3 on this 2-core machine
 FULL_GENERATIONS = 500  # the paper's Table 2
 BAGS = {"handling": ROOT / "bags" / "dlc_70kmh", "ride": ROOT / "bags" / "roll_bump_20kmh"}
@@ -210,8 +212,8 @@ def replay_difference(recording: Path, bag: Path, vehicle: Path, *, topic: str
     import numpy as np
 
     from vehicle_roll_sim.bag import iter_messages, read_benchmark_bag, stamp_of
-    from vehicle_roll_sim.engine import simulate
-    from vehicle_roll_sim.params import load_vehicle_file
+    from vehicle_roll_sim.physics.engine import simulate
+    from vehicle_roll_sim.physics.params import load_vehicle_file
 
     benchmark = read_benchmark_bag(bag)
     states = sorted((stamp_of(m), float(m.roll_angle))

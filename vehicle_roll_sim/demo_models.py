@@ -17,12 +17,13 @@ from pathlib import Path
 import numpy as np
 
 from vehicle_roll_sim.cli.simulate import write_csv
-from vehicle_roll_sim.engine import simulate
-from vehicle_roll_sim.params import load_vehicle_file
+from vehicle_roll_sim.paths import source_root
+from vehicle_roll_sim.physics.engine import simulate
+from vehicle_roll_sim.physics.params import load_vehicle_file
+from vehicle_roll_sim.physics.scenarios import SCENARIOS, make_scenario
 from vehicle_roll_sim.plots import plot_roll
-from vehicle_roll_sim.scenarios import SCENARIOS, make_scenario
 
-CONFIG = Path(__file__).resolve().parents[1] / "config"
+CONFIG = source_root() / "config"
 TESTS = (("dlc", 70.0), ("roll_bump", 20.0))
 
 

@@ -32,10 +32,11 @@ from typing import Any
 
 import numpy as np
 
-from vehicle_roll_sim.engine import SimulationResult, simulate
 from vehicle_roll_sim.errors import SimulationDiverged, VrsInputError
-from vehicle_roll_sim.params import PARAMETER_SPECS, VehicleParameters, load_vehicle_file
-from vehicle_roll_sim.scenarios import SCENARIOS, make_scenario
+from vehicle_roll_sim.paths import shared_carsim_dir
+from vehicle_roll_sim.physics.engine import SimulationResult, simulate
+from vehicle_roll_sim.physics.params import PARAMETER_SPECS, VehicleParameters, load_vehicle_file
+from vehicle_roll_sim.physics.scenarios import SCENARIOS, make_scenario
 
 
 class ReportError(VrsInputError):
@@ -361,10 +362,9 @@ def _facts_section(summary: dict[str, Any], extra: dict[str, Any]) -> tuple[Sect
 
 def find_carsim_runs() -> list[Path]:
     """The C-Class DLC of ``../shared/carsim`` beside the repository, when present."""
-    for root in (Path(__file__).resolve().parents[2], Path.cwd().parent, Path.cwd()):
-        candidate = root / "shared" / "carsim" / CCLASS_RUN
-        if candidate.is_dir():
-            return [candidate]
+    shared = shared_carsim_dir()
+    if shared is not None and (shared / CCLASS_RUN).is_dir():
+        return [shared / CCLASS_RUN]
     return []
 
 

@@ -23,9 +23,9 @@ from vehicle_roll_sim.bag import (
     make_typestore,
     write_messages,
 )
-from vehicle_roll_sim.engine import SimulationResult
-from vehicle_roll_sim.model14 import WHEEL_STATE_CHANNELS
-from vehicle_roll_sim.params import VehicleParameters
+from vehicle_roll_sim.physics.engine import SimulationResult
+from vehicle_roll_sim.physics.layout import WHEEL_STATE_CHANNELS
+from vehicle_roll_sim.physics.params import VehicleParameters
 from vehicle_roll_sim.series import ROLL_FIELDS, InputSeries
 
 WHEEL_STATES_TYPE = f"{MSG_PACKAGE}/msg/WheelStates"

@@ -14,9 +14,15 @@ import time
 
 import numpy as np
 
-from vehicle_roll_sim.engine import MODELS, Stepper, _input_columns, simulate, simulate_batch
-from vehicle_roll_sim.params import VehicleParameters
-from vehicle_roll_sim.scenarios import make_scenario
+from vehicle_roll_sim.physics.engine import (
+    MODELS,
+    Stepper,
+    _input_columns,
+    simulate,
+    simulate_batch,
+)
+from vehicle_roll_sim.physics.params import VehicleParameters
+from vehicle_roll_sim.physics.scenarios import make_scenario
 
 
 def warm_up() -> float:

@@ -26,7 +26,7 @@ VEHICLE_FILE_NAME = "vehicle.yaml"
 def _model_parameter_names() -> frozenset[str] | None:
     """Names the simulator accepts (parameters outside it go to vehicle.yaml as comments)."""
     try:
-        from vehicle_roll_sim.params import PARAMETER_NAMES
+        from vehicle_roll_sim.physics.params import PARAMETER_NAMES
     except ImportError:
         return None
     return frozenset(PARAMETER_NAMES)

@@ -13,10 +13,10 @@ from typing import Any
 
 import numpy as np
 
-from vehicle_roll_sim.engine import MODELS, SimulationResult, simulate
 from vehicle_roll_sim.errors import ParameterError, ScenarioError
-from vehicle_roll_sim.params import VehicleParameters, load_vehicle_file
-from vehicle_roll_sim.scenarios import SCENARIOS, make_scenario
+from vehicle_roll_sim.physics.engine import MODELS, SimulationResult, simulate
+from vehicle_roll_sim.physics.params import VehicleParameters, load_vehicle_file
+from vehicle_roll_sim.physics.scenarios import SCENARIOS, make_scenario
 from vehicle_roll_sim.series import ROLL_FIELDS, InputSeries
 
 INPUT_COLUMNS: tuple[str, ...] = (

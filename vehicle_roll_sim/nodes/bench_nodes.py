@@ -32,10 +32,11 @@ from typing import Any
 
 import numpy as np
 
-from vehicle_roll_sim.params import VehicleParameters
+from vehicle_roll_sim.paths import source_root
+from vehicle_roll_sim.physics.params import VehicleParameters
 from vehicle_roll_sim.series import InputSeries
 
-REPO_ROOT = Path(__file__).resolve().parents[2]
+REPO_ROOT = source_root()
 EXECUTABLE_DIR = REPO_ROOT / "install" / "vehicle_roll_sim" / "lib" / "vehicle_roll_sim"
 MODULES = {
     "sim_node": "vehicle_roll_sim.nodes.sim_node",
@@ -53,7 +54,7 @@ def make_input_bag(path: Path, *, rate_hz: float = 1000.0, duration: float = 10.
     """A benchmark bag: a sine steer at ``speed``, sampled at ``rate_hz``, with the
     model's response as the reference (so it doubles as a test bag)."""
     from vehicle_roll_sim.bag import Benchmark, write_benchmark_bag
-    from vehicle_roll_sim.engine import simulate
+    from vehicle_roll_sim.physics.engine import simulate
 
     n = int(round(duration * rate_hz)) + 1
     t = np.arange(n) / rate_hz
@@ -251,7 +252,7 @@ def bench_lockstep_replay(*, duration: float = 10.0) -> dict[str, float]:
 
 def bench_reset_run_scenario(*, repeats: int = 50) -> dict[str, float]:
     """Round trip of ``~/reset`` + ``~/run_scenario`` for a 10 s double lane change."""
-    from vehicle_roll_sim.scenarios import make_scenario
+    from vehicle_roll_sim.physics.scenarios import make_scenario
     from vehicle_roll_sim_msgs.srv import ResetSimulation, RunScenario
 
     params = VehicleParameters()

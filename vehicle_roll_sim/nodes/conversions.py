@@ -1,8 +1,8 @@
 """Translations between ROS messages and the core's arrays (no node state here).
 
-* input messages -> the engine's input row (layout ``model14.IN_*``), with the checks that
+* input messages -> the engine's input row (layout ``layout.IN_*``), with the checks that
   decide whether an input message is usable (:func:`driver_input_problem`, ...);
-* the engine's output channels (layout ``model14.CH_*``) -> ``RollState``,
+* the engine's output channels (layout ``layout.CH_*``) -> ``RollState``,
   ``WheelStates`` and ``sensor_msgs/Imu`` (:class:`OutputMessages`);
 * ``RunScenario`` requests -> :class:`~vehicle_roll_sim.series.InputSeries`;
 * stamps: ``builtin_interfaces/Time`` <-> integer nanoseconds.
@@ -20,7 +20,7 @@ from builtin_interfaces.msg import Time
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Header
 
-from vehicle_roll_sim.model14 import (
+from vehicle_roll_sim.physics.layout import (
     CH_HEADING,
     CH_LATERAL_ACCELERATION,
     CH_PITCH_ANGLE,
@@ -39,7 +39,7 @@ from vehicle_roll_sim.model14 import (
     ROLL_STATE_CHANNELS,
     WHEEL_STATE_CHANNELS,
 )
-from vehicle_roll_sim.params import GRAVITY
+from vehicle_roll_sim.physics.params import GRAVITY
 from vehicle_roll_sim.series import ROLL_FIELDS, InputSeries
 from vehicle_roll_sim_msgs.msg import RollState, WheelStates
 
@@ -256,7 +256,7 @@ class OutputMessages:
     def fill(self, stamp_ns: int, ch: np.ndarray, pitch_rate: float, accel_x: float,
              roll_state: bool = True, wheel_states: bool = True, imu: bool = True) -> None:
         """Fill the messages (those whose flag is true) from the channels ``ch`` (layout
-        ``model14.CH_*``) at ``stamp_ns``; ``accel_x`` is the longitudinal acceleration
+        ``layout.CH_*``) at ``stamp_ns``; ``accel_x`` is the longitudinal acceleration
         of the body, m/s^2."""
         sec, nanosec = divmod(int(stamp_ns), NS_PER_S)
         values = ch.tolist()

@@ -1,9 +1,9 @@
 """Parameter descriptors and checks shared by the nodes.
 
-Every vehicle parameter of :data:`~vehicle_roll_sim.params.PARAMETER_SPECS` becomes a ROS
+Every vehicle parameter of :data:`~vehicle_roll_sim.physics.params.PARAMETER_SPECS` becomes a ROS
 parameter of type double with its description (and unit) and a ``FloatingPointRange``
 of its allowed range; the nodes validate the combination (e.g. ``cg_to_front_axle <
-wheelbase``) by constructing :class:`~vehicle_roll_sim.params.VehicleParameters`.
+wheelbase``) by constructing :class:`~vehicle_roll_sim.physics.params.VehicleParameters`.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from rcl_interfaces.msg import (
 from rclpy.node import Node
 
 from vehicle_roll_sim.errors import ParameterError
-from vehicle_roll_sim.params import PARAMETER_SPECS, VehicleParameters
+from vehicle_roll_sim.physics.params import PARAMETER_SPECS, VehicleParameters
 
 
 def double_descriptor(description: str, minimum: float, maximum: float, *,

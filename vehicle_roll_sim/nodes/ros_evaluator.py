@@ -70,7 +70,7 @@ from rclpy.task import Future
 
 from vehicle_roll_sim.errors import ScenarioError, TuningConfigError, TuningError
 from vehicle_roll_sim.nodes.conversions import float_array, scenario_inputs
-from vehicle_roll_sim.params import PARAMETER_NAMES, VehicleParameters
+from vehicle_roll_sim.physics.params import PARAMETER_NAMES, VehicleParameters
 from vehicle_roll_sim.series import InputSeries
 from vehicle_roll_sim.tuning.design import BenchmarkCase, TuningSetup
 from vehicle_roll_sim.tuning.objectives import DIVERGED_OBJECTIVE

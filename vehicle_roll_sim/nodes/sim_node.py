@@ -13,7 +13,7 @@ Topics (relative names, so namespaces work):
 * services ``~/reset`` (ResetSimulation), ``~/run_scenario`` (RunScenario).
 
 Parameters: ``model`` ('4dof' | '14dof'), every vehicle parameter (see
-``vehicle_roll_sim.params.PARAMETER_SPECS``; double, with unit and range), ``dt`` (s,
+``vehicle_roll_sim.physics.params.PARAMETER_SPECS``; double, with unit and range), ``dt`` (s,
 0 = the model's default), ``publish_rate`` (Hz, realtime mode), ``mode`` ('realtime' |
 'lockstep'), ``publish_clock``, ``frame_id``, ``initial_speed`` (m/s). ``mode``,
 ``publish_rate`` and ``publish_clock`` are read-only (fixed at start). Values are checked
@@ -87,7 +87,12 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu
 from std_msgs.msg import UInt64
 
-from vehicle_roll_sim.engine import (
+from vehicle_roll_sim.errors import ParameterError, ScenarioError, SimulationDiverged, VrsError
+from vehicle_roll_sim.nodes import conversions as conv
+from vehicle_roll_sim.nodes import parameters as prm
+from vehicle_roll_sim.nodes import prefer_synchronous_publishing
+from vehicle_roll_sim.nodes.publishing import publish_reliably
+from vehicle_roll_sim.physics.engine import (
     DEFAULT_DT,
     MAX_DT,
     MIN_DT,
@@ -96,18 +101,13 @@ from vehicle_roll_sim.engine import (
     check_dt,
     simulate,
 )
-from vehicle_roll_sim.errors import ParameterError, ScenarioError, SimulationDiverged, VrsError
-from vehicle_roll_sim.model14 import (
+from vehicle_roll_sim.physics.layout import (
     CH_LATERAL_SPEED,
     CH_LONGITUDINAL_SPEED,
     CH_YAW_RATE,
     PITCH_RATE,
 )
-from vehicle_roll_sim.nodes import conversions as conv
-from vehicle_roll_sim.nodes import parameters as prm
-from vehicle_roll_sim.nodes import prefer_synchronous_publishing
-from vehicle_roll_sim.nodes.publishing import publish_reliably
-from vehicle_roll_sim.params import PARAMETER_NAMES, PARAMETER_SPECS, VehicleParameters
+from vehicle_roll_sim.physics.params import PARAMETER_NAMES, PARAMETER_SPECS, VehicleParameters
 from vehicle_roll_sim_msgs.msg import (
     AntiRollBarCommand,
     DriverInput,

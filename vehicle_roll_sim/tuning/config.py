@@ -56,7 +56,6 @@ from typing import Any
 
 import yaml
 
-from vehicle_roll_sim.engine import MODELS
 from vehicle_roll_sim.errors import (
     BagError,
     ParameterError,
@@ -64,8 +63,10 @@ from vehicle_roll_sim.errors import (
     SimulationDiverged,
     TuningConfigError,
 )
-from vehicle_roll_sim.params import VehicleParameters, load_vehicle_file
-from vehicle_roll_sim.scenarios import SCENARIOS
+from vehicle_roll_sim.paths import source_root
+from vehicle_roll_sim.physics.engine import MODELS
+from vehicle_roll_sim.physics.params import VehicleParameters, load_vehicle_file
+from vehicle_roll_sim.physics.scenarios import SCENARIOS
 from vehicle_roll_sim.tuning.design import (
     TEST_NAMES,
     BenchmarkCase,
@@ -121,7 +122,7 @@ def search_dirs(config_path: Path | None) -> list[Path]:
     for prefix in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep):
         if prefix:
             dirs.append(Path(prefix) / "share" / PACKAGE_NAME)
-    dirs.append(Path(__file__).resolve().parents[2])  # the source tree
+    dirs.append(source_root())  # the source tree
     unique: list[Path] = []
     for d in dirs:
         if d not in unique:

@@ -1,7 +1,7 @@
 """Evaluators: design vectors in, objectives out.
 
 The optimiser knows designs only through an :class:`Evaluator`. :class:`InProcessEvaluator`
-simulates both tests with :func:`~vehicle_roll_sim.engine.simulate_batch` on all cores; the
+simulates both tests with :func:`~vehicle_roll_sim.physics.engine.simulate_batch` on all cores; the
 ROS tuner node provides another one that calls sim nodes' ``~/reset`` and
 ``~/run_scenario`` services. Both use the same :class:`~.design.TuningSetup` to turn design
 vectors into parameters and roll series into objectives, so they score a design alike.
@@ -14,8 +14,8 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from vehicle_roll_sim.engine import simulate_batch
-from vehicle_roll_sim.params import VehicleParameters
+from vehicle_roll_sim.physics.engine import simulate_batch
+from vehicle_roll_sim.physics.params import VehicleParameters
 from vehicle_roll_sim.tuning.design import BenchmarkCase, TuningSetup
 from vehicle_roll_sim.tuning.objectives import DIVERGED_OBJECTIVE
 

@@ -22,9 +22,9 @@ from typing import Any
 
 import numpy as np
 
-from vehicle_roll_sim.engine import simulate
 from vehicle_roll_sim.errors import SimulationDiverged
-from vehicle_roll_sim.params import VehicleParameters, write_parameter_file
+from vehicle_roll_sim.physics.engine import simulate
+from vehicle_roll_sim.physics.params import VehicleParameters, write_parameter_file
 from vehicle_roll_sim.tuning.design import BenchmarkCase, TuningSetup
 from vehicle_roll_sim.tuning.runner import GenerationRecord, TuningRun
 

@@ -2,7 +2,7 @@
 
 The "truth" defaults to the paper's Table 3 (the chosen solution, PAPER-NOTES reading) and
 the tuning starts from Table 1 (the defaults of
-:class:`~vehicle_roll_sim.params.VehicleParameters`).
+:class:`~vehicle_roll_sim.physics.params.VehicleParameters`).
 """
 
 from __future__ import annotations
@@ -11,9 +11,9 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from vehicle_roll_sim.engine import default_dt, simulate
-from vehicle_roll_sim.params import PAPER_DESIGN_VARIABLES, VehicleParameters
-from vehicle_roll_sim.scenarios import SCENARIOS, make_scenario
+from vehicle_roll_sim.physics.engine import default_dt, simulate
+from vehicle_roll_sim.physics.params import PAPER_DESIGN_VARIABLES, VehicleParameters
+from vehicle_roll_sim.physics.scenarios import SCENARIOS, make_scenario
 from vehicle_roll_sim.series import RollSeries
 from vehicle_roll_sim.tuning.design import BenchmarkCase, DesignVariable, TuningSetup
 from vehicle_roll_sim.tuning.objectives import ObjectiveSettings

@@ -31,7 +31,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from vehicle_roll_sim.model14 import (
+from vehicle_roll_sim.physics.layout import (
     CH_LATERAL_FORCE,
     CH_LONGITUDINAL_FORCE,
     CH_NORMAL_FORCE,
@@ -59,11 +59,10 @@ from vehicle_roll_sim.model14 import (
     UNSPRUNG_VELOCITY,
     V_LOW,
     YAW_RATE,
-    static_tyre_loads,
-    write_body_channels,
 )
-from vehicle_roll_sim.params import GRAVITY, VehicleParameters
-from vehicle_roll_sim.tyre import cornering_stiffness, tyre_coefficients
+from vehicle_roll_sim.physics.model14 import static_tyre_loads, write_body_channels
+from vehicle_roll_sim.physics.params import GRAVITY, VehicleParameters
+from vehicle_roll_sim.physics.tyre import cornering_stiffness, tyre_coefficients
 
 # --- compiled coefficient block ------------------------------------------------------------
 K4_SPRUNG_MASS = 0

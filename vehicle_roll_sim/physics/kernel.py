@@ -1,6 +1,6 @@
 """The compiled integrator shared by both models, and the parallel batch runner.
 
-Both models fill the same state, input and channel layouts (see :mod:`.model14`), so one
+Both models fill the same state, input and channel layouts (see :mod:`.layout`), so one
 fixed-step integrator drives either; ``model`` selects the force evaluation (14 or 4).
 """
 
@@ -11,8 +11,8 @@ import math
 import numba as nb
 import numpy as np
 
-from vehicle_roll_sim import model4, model14
-from vehicle_roll_sim.model14 import (
+from vehicle_roll_sim.physics import model4, model14
+from vehicle_roll_sim.physics.layout import (
     AIRBORNE,
     CH_LATERAL_SPEED,
     CH_LONGITUDINAL_SPEED,
@@ -21,6 +21,8 @@ from vehicle_roll_sim.model14 import (
     HEAVE,
     HEAVE_RATE,
     IN_TARGET_SPEED,
+    K_WHEEL_INERTIA,
+    K_WHEEL_RADIUS,
     LATERAL_SPEED,
     LONGITUDINAL_SPEED,
     MAX_ROLL_ANGLE,
@@ -44,9 +46,6 @@ from vehicle_roll_sim.model14 import (
 
 MODEL_14DOF = 14
 MODEL_4DOF = 4
-
-_K_WHEEL_RADIUS = model14.K_WHEEL_RADIUS
-_K_WHEEL_INERTIA = model14.K_WHEEL_INERTIA
 
 
 @nb.njit(cache=True)
@@ -82,8 +81,8 @@ def advance(model: int, kc: np.ndarray, x: np.ndarray, inputs: np.ndarray, dt: f
     status[0] = OK
     status[1] = k_start
     if model == MODEL_14DOF:
-        radius = kc[_K_WHEEL_RADIUS]
-        inertia = kc[_K_WHEEL_INERTIA]
+        radius = kc[K_WHEEL_RADIUS]
+        inertia = kc[K_WHEEL_INERTIA]
     else:
         radius = 1.0
         inertia = 1.0

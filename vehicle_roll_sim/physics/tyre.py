@@ -26,7 +26,7 @@ import math
 import numba as nb
 import numpy as np
 
-from vehicle_roll_sim.params import VehicleParameters
+from vehicle_roll_sim.physics.params import VehicleParameters
 
 # Layout of the compiled tyre coefficient block (see :func:`tyre_coefficients`).
 TYRE_FRICTION = 0

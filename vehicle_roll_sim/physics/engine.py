@@ -24,9 +24,9 @@ from dataclasses import dataclass, field
 import numba as nb
 import numpy as np
 
-from vehicle_roll_sim import kernel, model4, model14
 from vehicle_roll_sim.errors import ScenarioError, SimulationDiverged
-from vehicle_roll_sim.model14 import (
+from vehicle_roll_sim.physics import kernel, model4, model14
+from vehicle_roll_sim.physics.layout import (
     IN_DRIVE_TORQUE,
     IN_ROAD_HEIGHT,
     IN_ROAD_WHEEL_ANGLE_FL,
@@ -42,7 +42,7 @@ from vehicle_roll_sim.model14 import (
     STATE_NAMES,
     WHEEL_STATE_CHANNELS,
 )
-from vehicle_roll_sim.params import VehicleParameters
+from vehicle_roll_sim.physics.params import VehicleParameters
 from vehicle_roll_sim.series import InputSeries, RollSeries
 
 

@@ -45,143 +45,91 @@ import math
 import numba as nb
 import numpy as np
 
-from vehicle_roll_sim.params import AIR_DENSITY, GRAVITY, VehicleParameters
-from vehicle_roll_sim.tyre import N_TYRE_COEFFICIENTS, tyre_coefficients, tyre_forces
-
-# --- state layout --------------------------------------------------------------------------
-X_POSITION = 0  # m, global
-Y_POSITION = 1  # m, global
-HEADING = 2  # rad, yaw angle
-LONGITUDINAL_SPEED = 3  # m/s, u (body frame)
-LATERAL_SPEED = 4  # m/s, v
-YAW_RATE = 5  # rad/s, r
-HEAVE = 6  # m, sprung-mass CG from equilibrium
-HEAVE_RATE = 7
-ROLL_ANGLE = 8  # rad, > 0 left side up
-ROLL_RATE = 9
-PITCH_ANGLE = 10  # rad, > 0 nose down
-PITCH_RATE = 11
-UNSPRUNG_POSITION = 12  # 12..15 m, FL FR RL RR, from equilibrium
-UNSPRUNG_VELOCITY = 16  # 16..19 m/s
-WHEEL_SPEED = 20  # 20..23 rad/s
-N_STATES = 24
-
-STATE_NAMES: tuple[str, ...] = (
-    "x_position", "y_position", "heading", "longitudinal_speed", "lateral_speed", "yaw_rate",
-    "heave", "heave_rate", "roll_angle", "roll_rate", "pitch_angle", "pitch_rate",
-    "unsprung_position_fl", "unsprung_position_fr", "unsprung_position_rl",
-    "unsprung_position_rr", "unsprung_velocity_fl", "unsprung_velocity_fr",
-    "unsprung_velocity_rl", "unsprung_velocity_rr", "wheel_speed_fl", "wheel_speed_fr",
-    "wheel_speed_rl", "wheel_speed_rr",
+from vehicle_roll_sim.physics.layout import (
+    CH_HEADING,
+    CH_HEAVE,
+    CH_LATERAL_ACCELERATION,
+    CH_LATERAL_FORCE,
+    CH_LATERAL_SPEED,
+    CH_LONGITUDINAL_FORCE,
+    CH_LONGITUDINAL_SPEED,
+    CH_NORMAL_FORCE,
+    CH_PITCH_ANGLE,
+    CH_ROLL_ACCELERATION,
+    CH_ROLL_ANGLE,
+    CH_ROLL_RATE,
+    CH_SIDESLIP_ANGLE,
+    CH_SLIP_ANGLE,
+    CH_SLIP_RATIO,
+    CH_SUSPENSION_DEFLECTION,
+    CH_UNSPRUNG_POSITION,
+    CH_UNSPRUNG_VELOCITY,
+    CH_WHEEL_SPEED,
+    CH_X_POSITION,
+    CH_Y_POSITION,
+    CH_YAW_RATE,
+    HEADING,
+    HEAVE,
+    HEAVE_RATE,
+    IN_DRIVE_TORQUE,
+    IN_ROAD_HEIGHT,
+    IN_ROAD_WHEEL_ANGLE_FL,
+    IN_ROAD_WHEEL_ANGLE_FR,
+    IN_ROLL_MOMENT_FRONT,
+    IN_ROLL_MOMENT_REAR,
+    IN_STEERING_WHEEL_ANGLE,
+    IN_TARGET_SPEED,
+    K_BAR_DAMPING_FRONT,
+    K_BAR_DAMPING_REAR,
+    K_BAR_STIFFNESS_FRONT,
+    K_BAR_STIFFNESS_REAR,
+    K_BRAKE_FRONT,
+    K_CG_HEIGHT,
+    K_CORNER_X,
+    K_CORNER_Y,
+    K_DAMPER,
+    K_DRAG,
+    K_DRIVE_FRONT,
+    K_MAX_BRAKE,
+    K_MAX_DRIVE,
+    K_PITCH_INERTIA,
+    K_ROLL_ARM,
+    K_ROLL_CENTRE_FRONT,
+    K_ROLL_CENTRE_REAR,
+    K_ROLL_INERTIA,
+    K_ROLLING_RESISTANCE,
+    K_SPEED_GAIN,
+    K_SPRING,
+    K_SPRUNG_MASS,
+    K_STATIC_LOAD,
+    K_STEERING_RATIO,
+    K_TOTAL_MASS,
+    K_TRACK_FRONT,
+    K_TRACK_REAR,
+    K_TYRE,
+    K_TYRE_STIFFNESS,
+    K_UNSPRUNG_MASS,
+    K_WHEEL_INERTIA,
+    K_WHEEL_RADIUS,
+    K_YAW_INERTIA,
+    LATERAL_SPEED,
+    LONGITUDINAL_SPEED,
+    N_COEFFICIENTS,
+    N_STATES,
+    PITCH_ANGLE,
+    PITCH_RATE,
+    ROLL_ANGLE,
+    ROLL_RATE,
+    UNSPRUNG_POSITION,
+    UNSPRUNG_VELOCITY,
+    V_LOW,
+    WHEEL_SPEED,
+    X_POSITION,
+    Y_POSITION,
+    YAW_RATE,
 )
-
-# --- input row layout (one row per integration step) ---------------------------------------
-IN_STEERING_WHEEL_ANGLE = 0  # rad
-IN_ROAD_WHEEL_ANGLE_FL = 1  # rad, NaN = steering wheel / ratio
-IN_ROAD_WHEEL_ANGLE_FR = 2
-IN_TARGET_SPEED = 3  # m/s
-IN_DRIVE_TORQUE = 4  # N m, NaN = speed controller
-IN_ROAD_HEIGHT = 5  # 5..8 m, FL FR RL RR
-IN_ROLL_MOMENT_FRONT = 9  # N m, active anti-roll bar
-IN_ROLL_MOMENT_REAR = 10
-N_INPUTS = 11
-
-# --- output channel layout (shared with the 4-DOF model) -----------------------------------
-CH_ROLL_ANGLE = 0
-CH_ROLL_RATE = 1
-CH_ROLL_ACCELERATION = 2
-CH_LATERAL_ACCELERATION = 3
-CH_YAW_RATE = 4
-CH_SIDESLIP_ANGLE = 5
-CH_LONGITUDINAL_SPEED = 6
-CH_LATERAL_SPEED = 7
-CH_HEAVE = 8
-CH_PITCH_ANGLE = 9
-CH_X_POSITION = 10
-CH_Y_POSITION = 11
-CH_HEADING = 12
-CH_UNSPRUNG_POSITION = 13  # 4 each, FL FR RL RR
-CH_UNSPRUNG_VELOCITY = 17
-CH_SUSPENSION_DEFLECTION = 21
-CH_NORMAL_FORCE = 25
-CH_LONGITUDINAL_FORCE = 29
-CH_LATERAL_FORCE = 33
-CH_SLIP_ANGLE = 37
-CH_SLIP_RATIO = 41
-CH_WHEEL_SPEED = 45
-N_CHANNELS = 49
-
-ROLL_STATE_CHANNELS: dict[str, int] = {
-    "roll_angle": CH_ROLL_ANGLE,
-    "roll_rate": CH_ROLL_RATE,
-    "roll_acceleration": CH_ROLL_ACCELERATION,
-    "lateral_acceleration": CH_LATERAL_ACCELERATION,
-    "yaw_rate": CH_YAW_RATE,
-    "sideslip_angle": CH_SIDESLIP_ANGLE,
-    "longitudinal_speed": CH_LONGITUDINAL_SPEED,
-    "lateral_speed": CH_LATERAL_SPEED,
-    "heave": CH_HEAVE,
-    "pitch_angle": CH_PITCH_ANGLE,
-}
-WHEEL_STATE_CHANNELS: dict[str, int] = {
-    "unsprung_position": CH_UNSPRUNG_POSITION,
-    "unsprung_velocity": CH_UNSPRUNG_VELOCITY,
-    "suspension_deflection": CH_SUSPENSION_DEFLECTION,
-    "normal_force": CH_NORMAL_FORCE,
-    "longitudinal_force": CH_LONGITUDINAL_FORCE,
-    "lateral_force": CH_LATERAL_FORCE,
-    "slip_angle": CH_SLIP_ANGLE,
-    "slip_ratio": CH_SLIP_RATIO,
-    "wheel_speed": CH_WHEEL_SPEED,
-}
-POSE_CHANNELS: dict[str, int] = {
-    "x_position": CH_X_POSITION, "y_position": CH_Y_POSITION, "heading": CH_HEADING,
-}
-
-# --- status codes of a run -----------------------------------------------------------------
-OK = 0
-NON_FINITE = 1
-ROLL_LIMIT = 2
-AIRBORNE = 3
-MAX_ROLL_ANGLE = math.radians(45.0)
-
-V_LOW = 1.0  # m/s, slip denominator floor
-
-# --- compiled coefficient block ------------------------------------------------------------
-K_SPRUNG_MASS = 0
-K_TOTAL_MASS = 1
-K_ROLL_INERTIA = 2
-K_PITCH_INERTIA = 3
-K_YAW_INERTIA = 4  # total, with the unsprung masses
-K_ROLL_ARM = 5
-K_CG_HEIGHT = 6
-K_CORNER_X = 7  # 4
-K_CORNER_Y = 11  # 4
-K_SPRING = 15  # 4
-K_DAMPER = 19  # 4
-K_UNSPRUNG_MASS = 23  # 4
-K_STATIC_LOAD = 27  # 4, N per tyre
-K_BAR_STIFFNESS_FRONT = 31
-K_BAR_STIFFNESS_REAR = 32
-K_BAR_DAMPING_FRONT = 33
-K_BAR_DAMPING_REAR = 34
-K_TRACK_FRONT = 35
-K_TRACK_REAR = 36
-K_ROLL_CENTRE_FRONT = 37
-K_ROLL_CENTRE_REAR = 38
-K_TYRE_STIFFNESS = 39
-K_WHEEL_RADIUS = 40
-K_WHEEL_INERTIA = 41
-K_ROLLING_RESISTANCE = 42
-K_STEERING_RATIO = 43
-K_DRAG = 44  # 0.5 rho CdA
-K_DRIVE_FRONT = 45
-K_BRAKE_FRONT = 46
-K_SPEED_GAIN = 47
-K_MAX_DRIVE = 48
-K_MAX_BRAKE = 49
-K_TYRE = 50  # tyre block
-N_COEFFICIENTS = K_TYRE + N_TYRE_COEFFICIENTS
+from vehicle_roll_sim.physics.params import AIR_DENSITY, GRAVITY, VehicleParameters
+from vehicle_roll_sim.physics.tyre import N_TYRE_COEFFICIENTS, tyre_coefficients, tyre_forces
 
 
 def static_tyre_loads(params: VehicleParameters) -> np.ndarray:

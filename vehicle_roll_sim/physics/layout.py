@@ -1,0 +1,147 @@
+"""The state, input, output-channel and coefficient layout shared by both models.
+
+The 4-DOF and 14-DOF models run through one integrator (``kernel.py``) on one state vector,
+one input row and one output-channel row, so their layout is defined once, here. Index
+constants are plain module-level integers, which numba freezes into the compiled code.
+"""
+
+from __future__ import annotations
+
+import math
+
+from vehicle_roll_sim.physics.tyre import N_TYRE_COEFFICIENTS
+
+# --- state layout --------------------------------------------------------------------------
+X_POSITION = 0  # m, global
+Y_POSITION = 1  # m, global
+HEADING = 2  # rad, yaw angle
+LONGITUDINAL_SPEED = 3  # m/s, u (body frame)
+LATERAL_SPEED = 4  # m/s, v
+YAW_RATE = 5  # rad/s, r
+HEAVE = 6  # m, sprung-mass CG from equilibrium
+HEAVE_RATE = 7
+ROLL_ANGLE = 8  # rad, > 0 left side up
+ROLL_RATE = 9
+PITCH_ANGLE = 10  # rad, > 0 nose down
+PITCH_RATE = 11
+UNSPRUNG_POSITION = 12  # 12..15 m, FL FR RL RR, from equilibrium
+UNSPRUNG_VELOCITY = 16  # 16..19 m/s
+WHEEL_SPEED = 20  # 20..23 rad/s
+N_STATES = 24
+
+STATE_NAMES: tuple[str, ...] = (
+    "x_position", "y_position", "heading", "longitudinal_speed", "lateral_speed", "yaw_rate",
+    "heave", "heave_rate", "roll_angle", "roll_rate", "pitch_angle", "pitch_rate",
+    "unsprung_position_fl", "unsprung_position_fr", "unsprung_position_rl",
+    "unsprung_position_rr", "unsprung_velocity_fl", "unsprung_velocity_fr",
+    "unsprung_velocity_rl", "unsprung_velocity_rr", "wheel_speed_fl", "wheel_speed_fr",
+    "wheel_speed_rl", "wheel_speed_rr",
+)
+
+# --- input row layout (one row per integration step) ---------------------------------------
+IN_STEERING_WHEEL_ANGLE = 0  # rad
+IN_ROAD_WHEEL_ANGLE_FL = 1  # rad, NaN = steering wheel / ratio
+IN_ROAD_WHEEL_ANGLE_FR = 2
+IN_TARGET_SPEED = 3  # m/s
+IN_DRIVE_TORQUE = 4  # N m, NaN = speed controller
+IN_ROAD_HEIGHT = 5  # 5..8 m, FL FR RL RR
+IN_ROLL_MOMENT_FRONT = 9  # N m, active anti-roll bar
+IN_ROLL_MOMENT_REAR = 10
+N_INPUTS = 11
+
+# --- output channel layout (shared with the 4-DOF model) -----------------------------------
+CH_ROLL_ANGLE = 0
+CH_ROLL_RATE = 1
+CH_ROLL_ACCELERATION = 2
+CH_LATERAL_ACCELERATION = 3
+CH_YAW_RATE = 4
+CH_SIDESLIP_ANGLE = 5
+CH_LONGITUDINAL_SPEED = 6
+CH_LATERAL_SPEED = 7
+CH_HEAVE = 8
+CH_PITCH_ANGLE = 9
+CH_X_POSITION = 10
+CH_Y_POSITION = 11
+CH_HEADING = 12
+CH_UNSPRUNG_POSITION = 13  # 4 each, FL FR RL RR
+CH_UNSPRUNG_VELOCITY = 17
+CH_SUSPENSION_DEFLECTION = 21
+CH_NORMAL_FORCE = 25
+CH_LONGITUDINAL_FORCE = 29
+CH_LATERAL_FORCE = 33
+CH_SLIP_ANGLE = 37
+CH_SLIP_RATIO = 41
+CH_WHEEL_SPEED = 45
+N_CHANNELS = 49
+
+ROLL_STATE_CHANNELS: dict[str, int] = {
+    "roll_angle": CH_ROLL_ANGLE,
+    "roll_rate": CH_ROLL_RATE,
+    "roll_acceleration": CH_ROLL_ACCELERATION,
+    "lateral_acceleration": CH_LATERAL_ACCELERATION,
+    "yaw_rate": CH_YAW_RATE,
+    "sideslip_angle": CH_SIDESLIP_ANGLE,
+    "longitudinal_speed": CH_LONGITUDINAL_SPEED,
+    "lateral_speed": CH_LATERAL_SPEED,
+    "heave": CH_HEAVE,
+    "pitch_angle": CH_PITCH_ANGLE,
+}
+WHEEL_STATE_CHANNELS: dict[str, int] = {
+    "unsprung_position": CH_UNSPRUNG_POSITION,
+    "unsprung_velocity": CH_UNSPRUNG_VELOCITY,
+    "suspension_deflection": CH_SUSPENSION_DEFLECTION,
+    "normal_force": CH_NORMAL_FORCE,
+    "longitudinal_force": CH_LONGITUDINAL_FORCE,
+    "lateral_force": CH_LATERAL_FORCE,
+    "slip_angle": CH_SLIP_ANGLE,
+    "slip_ratio": CH_SLIP_RATIO,
+    "wheel_speed": CH_WHEEL_SPEED,
+}
+POSE_CHANNELS: dict[str, int] = {
+    "x_position": CH_X_POSITION, "y_position": CH_Y_POSITION, "heading": CH_HEADING,
+}
+
+# --- status codes of a run -----------------------------------------------------------------
+OK = 0
+NON_FINITE = 1
+ROLL_LIMIT = 2
+AIRBORNE = 3
+MAX_ROLL_ANGLE = math.radians(45.0)
+
+V_LOW = 1.0  # m/s, slip denominator floor
+
+# --- compiled coefficient block ------------------------------------------------------------
+K_SPRUNG_MASS = 0
+K_TOTAL_MASS = 1
+K_ROLL_INERTIA = 2
+K_PITCH_INERTIA = 3
+K_YAW_INERTIA = 4  # total, with the unsprung masses
+K_ROLL_ARM = 5
+K_CG_HEIGHT = 6
+K_CORNER_X = 7  # 4
+K_CORNER_Y = 11  # 4
+K_SPRING = 15  # 4
+K_DAMPER = 19  # 4
+K_UNSPRUNG_MASS = 23  # 4
+K_STATIC_LOAD = 27  # 4, N per tyre
+K_BAR_STIFFNESS_FRONT = 31
+K_BAR_STIFFNESS_REAR = 32
+K_BAR_DAMPING_FRONT = 33
+K_BAR_DAMPING_REAR = 34
+K_TRACK_FRONT = 35
+K_TRACK_REAR = 36
+K_ROLL_CENTRE_FRONT = 37
+K_ROLL_CENTRE_REAR = 38
+K_TYRE_STIFFNESS = 39
+K_WHEEL_RADIUS = 40
+K_WHEEL_INERTIA = 41
+K_ROLLING_RESISTANCE = 42
+K_STEERING_RATIO = 43
+K_DRAG = 44  # 0.5 rho CdA
+K_DRIVE_FRONT = 45
+K_BRAKE_FRONT = 46
+K_SPEED_GAIN = 47
+K_MAX_DRIVE = 48
+K_MAX_BRAKE = 49
+K_TYRE = 50  # tyre block
+N_COEFFICIENTS = K_TYRE + N_TYRE_COEFFICIENTS
