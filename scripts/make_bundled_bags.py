@@ -20,8 +20,8 @@ sys.path.insert(0, str(ROOT))
 
 from vehicle_roll_sim.bag import Benchmark, write_benchmark_bag  # noqa: E402
 from vehicle_roll_sim.physics.engine import simulate  # noqa: E402
-from vehicle_roll_sim.physics.params import load_vehicle_file  # noqa: E402
 from vehicle_roll_sim.physics.scenarios import SCENARIOS, make_scenario  # noqa: E402
+from vehicle_roll_sim.vehicle_file import load_vehicle_file  # noqa: E402
 
 BAGS = (
     ("dlc_70kmh", "dlc", 70.0),

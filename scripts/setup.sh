@@ -187,7 +187,7 @@ COMPILE_LOG="$ROOT/.compile-setup.log"
 
 compile_key() {
     # shellcheck disable=SC2046
-    hash_inputs "$VENV_STAMP" $(ls vehicle_roll_sim/*.py | sort)
+    hash_inputs "$VENV_STAMP" $(ls vehicle_roll_sim/physics/*.py | sort)
 }
 
 step_compile() {
@@ -195,6 +195,9 @@ step_compile() {
     key=$(compile_key)
     stamp_is "$COMPILE_STAMP" "$key" && return 1
     rm -f "$COMPILE_STAMP"
+    # numba's cache checks only each function's own file: a kernel that inlines code of a
+    # changed module (layout constants, the tyre) would keep its stale machine code.
+    rm -f vehicle_roll_sim/physics/__pycache__/*.nbi vehicle_roll_sim/physics/__pycache__/*.nbc
     : >"$COMPILE_LOG"
     echo "make setup: compiling the numba kernels into their cache (log: $COMPILE_LOG)"
     run_logged "numba compilation" "$COMPILE_LOG" env -u _ROS_WHEELS_BOOTSTRAP_COMPLETE \

@@ -22,10 +22,11 @@ from vehicle_roll_sim.nodes.arb_controller_node import (
     DEFAULT_MAX_MOMENT,
     control_law,
 )
-from vehicle_roll_sim.nodes.conversions import ns_to_stamp
+from vehicle_roll_sim.nodes.codec import ns_to_stamp
 from vehicle_roll_sim.physics.engine import Stepper, _input_columns, simulate
-from vehicle_roll_sim.physics.params import GRAVITY, VehicleParameters, load_vehicle_file
+from vehicle_roll_sim.physics.params import GRAVITY, VehicleParameters
 from vehicle_roll_sim.series import InputSeries
+from vehicle_roll_sim.vehicle_file import load_vehicle_file
 from vehicle_roll_sim_msgs.msg import AntiRollBarCommand, DriverInput, RollState
 
 VEHICLE = REPO_ROOT / "config" / "paper_table3.yaml"

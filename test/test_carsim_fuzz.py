@@ -10,9 +10,14 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from vehicle_roll_sim.carsim import parse_csv_text, parse_vs_text, parse_vsb_bytes
+from vehicle_roll_sim.carsim import (
+    parse_csv_text,
+    parse_par_text,
+    parse_vs_text,
+    parse_vsb_bytes,
+    vehicle_parameters,
+)
 from vehicle_roll_sim.carsim.readers import VsChannel, VsFile, decode_text
-from vehicle_roll_sim.carsim_par import parse_par_text, vehicle_parameters
 from vehicle_roll_sim.errors import CarsimError
 
 # VRS_FUZZ_EXAMPLES=5000 for a longer run

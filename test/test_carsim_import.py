@@ -262,8 +262,8 @@ def test_cli_writes_bag_and_vehicle_file(
 ) -> None:
     import argparse
 
-    from vehicle_roll_sim.carsim_par import read_vehicle_file
     from vehicle_roll_sim.cli import import_carsim as command
+    from vehicle_roll_sim.vehicle_file import read_vehicle_file
 
     parser = argparse.ArgumentParser()
     command.register(parser.add_subparsers(dest="command"))

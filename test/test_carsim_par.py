@@ -9,18 +9,21 @@ from pathlib import Path
 import pytest
 import yaml
 
-from vehicle_roll_sim.carsim_par import (
+from vehicle_roll_sim.carsim import (
     evaluate_number,
     find_par_file,
-    format_float,
     parse_par_text,
     read_par,
-    read_vehicle_file,
     read_vehicle_parameters,
     vehicle_parameters,
-    write_vehicle_file,
 )
 from vehicle_roll_sim.errors import CarsimError, ParameterError
+from vehicle_roll_sim.vehicle_file import (
+    format_float,
+    load_vehicle_file,
+    read_vehicle_file,
+    write_vehicle_file,
+)
 
 CARSIM = Path(__file__).resolve().parents[2] / "shared" / "carsim"
 needs_carsim = pytest.mark.skipif(not CARSIM.is_dir(), reason="../shared/carsim not present")
@@ -475,7 +478,7 @@ def test_vehicle_file_loads_in_the_simulator(tmp_path: Path) -> None:
         vehicle.provenance,
         known=params_module.PARAMETER_NAMES,
     )
-    loaded = params_module.load_vehicle_file(path)
+    loaded = load_vehicle_file(path)
     assert loaded.sprung_mass == 1270.0
     assert loaded.roll_stiffness == pytest.approx(vehicle.parameters["roll_stiffness"])
 

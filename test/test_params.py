@@ -12,9 +12,8 @@ from vehicle_roll_sim.physics.params import (
     PAPER_DESIGN_VARIABLES,
     PARAMETER_SPECS,
     VehicleParameters,
-    load_vehicle_file,
-    write_parameter_file,
 )
+from vehicle_roll_sim.vehicle_file import load_vehicle_file, write_vehicle_file
 
 CONFIG = Path(__file__).resolve().parents[1] / "config"
 
@@ -65,7 +64,7 @@ def test_table3_file_holds_the_paper_solution_under_the_swap() -> None:
 
 def test_parameter_file_round_trip_and_bad_files(tmp_path: Path) -> None:
     params = VehicleParameters().replace(sprung_mass=1234.0)
-    path = write_parameter_file(tmp_path / "v.yaml", params, settings={"model": "4dof"})
+    path = write_vehicle_file(tmp_path / "v.yaml", params.as_dict(), settings={"model": "4dof"})
     assert load_vehicle_file(path) == params
     flat = tmp_path / "flat.yaml"
     flat.write_text("roll_stiffness: 12000\n")

@@ -23,7 +23,7 @@ from vehicle_roll_sim.bag import (
 )
 from vehicle_roll_sim.cli import main as vrs
 from vehicle_roll_sim.nodes.bench_nodes import make_input_bag, recorded_series, split_passes
-from vehicle_roll_sim.nodes.conversions import stamp_to_ns
+from vehicle_roll_sim.nodes.codec import stamp_to_ns
 from vehicle_roll_sim_msgs.msg import DriverInput, RoadInput, RollState
 
 BAG = REPO_ROOT / "bags" / "dlc_70kmh"

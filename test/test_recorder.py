@@ -18,7 +18,7 @@ from ros_helpers import REPO_ROOT, executable_command, module_command, ros_test_
 from sensor_msgs.msg import Imu
 
 from vehicle_roll_sim.bag import iter_messages, stamp_of
-from vehicle_roll_sim.nodes.conversions import ns_to_stamp
+from vehicle_roll_sim.nodes.codec import ns_to_stamp
 from vehicle_roll_sim_msgs.msg import RollState
 
 QOS = QoSProfile(depth=1000)

@@ -68,7 +68,7 @@ def test_report_holds_every_figure_and_table(tuned: Path, tmp_path: Path,
 
 
 def test_report_without_carsim_data_says_how_to_add_it(tuned: Path, tmp_path: Path) -> None:
-    from vehicle_roll_sim.report import build_report
+    from vehicle_roll_sim.reporting.report import build_report
 
     numbers = build_report(tuned, tmp_path / "r", carsim=[])
     page = (tmp_path / "r" / "report.html").read_text()
@@ -77,7 +77,7 @@ def test_report_without_carsim_data_says_how_to_add_it(tuned: Path, tmp_path: Pa
 
 
 def test_report_with_the_cclass_run(tuned: Path, tmp_path: Path) -> None:
-    from vehicle_roll_sim.report import build_report, find_carsim_runs
+    from vehicle_roll_sim.reporting.report import build_report, find_carsim_runs
 
     runs = find_carsim_runs()
     if not runs:

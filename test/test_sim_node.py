@@ -31,11 +31,12 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 from std_msgs.msg import UInt64
 
-from vehicle_roll_sim.nodes.conversions import ns_to_stamp, stamp_to_ns
+from vehicle_roll_sim.nodes.codec import ns_to_stamp, stamp_to_ns
 from vehicle_roll_sim.physics.engine import simulate
-from vehicle_roll_sim.physics.params import NODE_SETTINGS, PARAMETER_SPECS, VehicleParameters
+from vehicle_roll_sim.physics.params import PARAMETER_SPECS, VehicleParameters
 from vehicle_roll_sim.physics.scenarios import make_scenario
 from vehicle_roll_sim.series import InputSeries
+from vehicle_roll_sim.vehicle_file import NODE_SETTINGS
 from vehicle_roll_sim_msgs.msg import DriverInput, RollState
 from vehicle_roll_sim_msgs.srv import ResetSimulation, RunScenario
 

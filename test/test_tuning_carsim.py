@@ -15,8 +15,8 @@ import yaml
 
 from vehicle_roll_sim.bag import read_benchmark_bag
 from vehicle_roll_sim.cli import main as vrs
-from vehicle_roll_sim.physics.params import load_vehicle_file
 from vehicle_roll_sim.tuning.results import read_pareto_csv
+from vehicle_roll_sim.vehicle_file import load_vehicle_file
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "config" / "tuning_cclass.yaml"

@@ -360,6 +360,22 @@ def iter_messages(
     are decoded with :func:`make_typestore`; types it does not know are registered from
     the definitions stored in the bag.
     """
+    resolved = _checked_topics(path, topics)
+    return _messages(resolved, None if topics is None else list(topics))
+
+
+def iter_raw_messages(
+    path: Path | str, topics: Sequence[str] | None = None
+) -> Iterator[tuple[str, int, str, bytes]]:
+    """Yield ``(topic, log_time_ns, message type, serialized CDR bytes as stored)`` in
+    log-time order, nothing decoded (a player can publish the bytes as they are).
+    ``topics`` as for :func:`iter_messages`."""
+    resolved = _checked_topics(path, topics)
+    return _raw_messages(resolved, None if topics is None else set(topics))
+
+
+def _checked_topics(path: Path | str, topics: Sequence[str] | None) -> Path:
+    """The resolved bag; BagError when one of ``topics`` is not in it."""
     resolved = _resolve_bag(path)
     present = bag_topics(resolved)
     if topics is not None:
@@ -369,7 +385,25 @@ def iter_messages(
                 f"{resolved}: topic(s) {', '.join(missing)} not in the bag; topics present: "
                 + (", ".join(sorted(present)) or "none")
             )
-    return _messages(resolved, None if topics is None else list(topics))
+    return resolved
+
+
+def _raw_messages(resolved: Path, wanted: set[str] | None
+                  ) -> Iterator[tuple[str, int, str, bytes]]:
+    from rosbags.rosbag2 import Reader
+    from rosbags.rosbag2.errors import ReaderError
+
+    try:
+        with Reader(resolved) as reader:
+            connections = [c for c in reader.connections if wanted is None or c.topic in wanted]
+            if not connections:
+                return
+            for connection, timestamp, raw in reader.messages(connections=connections):
+                yield connection.topic, int(timestamp), connection.msgtype, bytes(raw)
+    except ReaderError as err:
+        raise BagError(f"{resolved}: unreadable bag: {err}") from err
+    except (OSError, ValueError, KeyError, AssertionError, struct.error) as err:
+        raise BagError(f"{resolved}: unreadable bag: {err}") from err
 
 
 def _messages(resolved: Path, topics: list[str] | None) -> Iterator[tuple[str, int, Any]]:

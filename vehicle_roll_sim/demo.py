@@ -213,7 +213,7 @@ def replay_difference(recording: Path, bag: Path, vehicle: Path, *, topic: str
 
     from vehicle_roll_sim.bag import iter_messages, read_benchmark_bag, stamp_of
     from vehicle_roll_sim.physics.engine import simulate
-    from vehicle_roll_sim.physics.params import load_vehicle_file
+    from vehicle_roll_sim.vehicle_file import load_vehicle_file
 
     benchmark = read_benchmark_bag(bag)
     states = sorted((stamp_of(m), float(m.roll_angle))
@@ -228,7 +228,7 @@ def replay_difference(recording: Path, bag: Path, vehicle: Path, *, topic: str
 
 
 def step_carsim(out: Path, *, generations: int | None) -> Path | None:
-    from vehicle_roll_sim.report import find_carsim_runs
+    from vehicle_roll_sim.reporting.report import find_carsim_runs
 
     config = ROOT / "config" / "tuning_cclass.yaml"
     runs = find_carsim_runs()
@@ -284,7 +284,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     carsim_dir = step_carsim(out, generations=args.carsim_generations)
     mark = timed("carsim", mark)
     say("[5/5] report: vrs report -> results/report.html")
-    from vehicle_roll_sim.report import build_report
+    from vehicle_roll_sim.reporting.report import build_report
 
     facts: dict[str, Any] = dict(timings)
     for test, info in recorded.items():

@@ -16,12 +16,12 @@ from pathlib import Path
 
 import numpy as np
 
-from vehicle_roll_sim.cli.simulate import write_csv
 from vehicle_roll_sim.paths import source_root
 from vehicle_roll_sim.physics.engine import simulate
-from vehicle_roll_sim.physics.params import load_vehicle_file
 from vehicle_roll_sim.physics.scenarios import SCENARIOS, make_scenario
-from vehicle_roll_sim.plots import plot_roll
+from vehicle_roll_sim.reporting.plots import plot_roll
+from vehicle_roll_sim.simulation_csv import write_simulation_csv
+from vehicle_roll_sim.vehicle_file import load_vehicle_file
 
 CONFIG = source_root() / "config"
 TESTS = (("dlc", 70.0), ("roll_bump", 20.0))
@@ -36,7 +36,7 @@ def run_models(out: Path, *, vehicle: Path) -> list[Path]:
         for model in ("14dof", "4dof"):
             result = simulate(params, inputs, model=model)
             csv_path = out / f"{model}_{scenario}.csv"
-            write_csv(csv_path, result, inputs)
+            write_simulation_csv(csv_path, result, inputs)
             written.append(csv_path)
             curves.append((model, result.time, result.roll_angle, result.roll_rate))
             sys.stderr.write(

@@ -15,12 +15,13 @@ import time as _time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal
+from typing import Any, Literal
 
 import numpy as np
 import yaml
 
 from vehicle_roll_sim.bag import Benchmark
+from vehicle_roll_sim.carsim.par_file import find_par_file
 from vehicle_roll_sim.carsim.readers import (
     ChannelTable,
     VsFile,
@@ -28,6 +29,7 @@ from vehicle_roll_sim.carsim.readers import (
     read_vs,
     read_vsb,
 )
+from vehicle_roll_sim.carsim.reduction import CarsimVehicle, read_vehicle_parameters
 from vehicle_roll_sim.carsim.units import (
     ACCELERATION,
     ANGLE,
@@ -43,9 +45,6 @@ from vehicle_roll_sim.carsim.units import (
 )
 from vehicle_roll_sim.errors import CarsimError, ScenarioError
 from vehicle_roll_sim.series import InputSeries, RollSeries
-
-if TYPE_CHECKING:
-    from vehicle_roll_sim.carsim_par import CarsimVehicle
 
 # CarSim's default output units (as its .vs files show them), used for a CSV without a
 # .vs. Zgnd_* are in m, not mm, in every CarSim export seen; AAx is in rad/s2.
@@ -189,9 +188,6 @@ def locate_run_files(path: Path | str, *, par: Path | str | None = None) -> RunF
         if not par_path.is_file():
             raise CarsimError(f"{par_path}: no such Parsfile")
     else:
-        # imported here: carsim_par imports the units of this package
-        from vehicle_roll_sim.carsim_par import find_par_file
-
         par_path = find_par_file(folder, stem=data.stem)
     return RunFiles(data, kind, vs, par_path)
 
@@ -290,8 +286,6 @@ def import_carsim(
     benchmark = _build(table, converter, files, vs)
     vehicle: CarsimVehicle | None = None
     if read_parameters and files.par is not None:
-        from vehicle_roll_sim.carsim_par import read_vehicle_parameters
-
         vehicle = read_vehicle_parameters(files.par)
     metadata = dict(benchmark.metadata)
     provenance = dict(metadata["provenance"])

@@ -12,7 +12,7 @@ import io
 import json
 import math
 import struct
-from collections.abc import Collection, Mapping, Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -396,8 +396,3 @@ def read_csv(path: Path | str, *, channels: Collection[str] | None = None) -> Ch
     """Read a CarSim CSV export; only ``channels`` (and Time) are converted when given."""
     path = Path(path)
     return parse_csv_text(_read_text(path), path=path, channels=channels)
-
-
-def channel_units_from_vs(vs: VsFile) -> Mapping[str, str]:
-    """Units of every channel of a ``.vs`` by name and alias."""
-    return vs.units_by_name()

@@ -17,7 +17,8 @@ from vehicle_roll_sim.errors import VrsError, VrsInputError
 
 # Subcommand modules, in the order they appear in --help. A module is listed here in the
 # same change that implements it.
-SUBCOMMANDS: tuple[str, ...] = ("simulate", "import_carsim", "tune", "report", "bench", "record")
+SUBCOMMANDS: tuple[str, ...] = ("simulate", "import_carsim", "tune", "report", "bench", "record",
+                                "validate")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -1,11 +1,14 @@
-"""``vrs bench``: performance benchmarks, a table on stderr and JSON on stdout."""
+"""``vrs bench``: performance benchmarks, a table on stderr and JSON on stdout.
+
+The benchmarks and their targets live in :mod:`vehicle_roll_sim.bench`; this is the
+command line around them.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
@@ -15,38 +18,65 @@ from vehicle_roll_sim.errors import VrsInputError
 def register(subparsers: Any) -> None:
     from vehicle_roll_sim.bench import BENCHMARKS
 
-    parser = subparsers.add_parser("bench", help="performance benchmarks",
-                                   description="Run the performance benchmarks.")
-    parser.add_argument("--only", action="append", choices=sorted(BENCHMARKS),
-                        help="run only this benchmark (repeatable)")
+    parser = subparsers.add_parser(
+        "bench", help="performance benchmarks",
+        description="Run the performance benchmarks; print each number, and each target "
+                    "with its verdict, on stderr, the JSON on stdout.")
+    parser.add_argument("--only", nargs="+", action="extend", choices=sorted(BENCHMARKS),
+                        metavar="NAME", help="run only these benchmarks (repeatable; "
+                        f"one or more of: {', '.join(BENCHMARKS)})")
+    parser.add_argument("--repeats", type=int, metavar="N",
+                        help="timed repeats of every benchmark that repeats (best of N; "
+                             "default: each benchmark's own)")
+    parser.add_argument("--duration", type=float, metavar="S",
+                        help="simulated seconds of the benchmarks that take a duration "
+                             "(commonroad and the node benchmarks; default 10)")
+    parser.add_argument("--generations", type=int, metavar="N",
+                        help="generations of the tuning benchmarks (default: the paper's "
+                             "500)")
     parser.add_argument("--out", type=Path, help="also write the JSON to this file")
     parser.add_argument("--json", action="store_true", help="print the JSON on stdout")
     parser.set_defaults(func=run)
 
 
-def run(args: argparse.Namespace) -> int:
-    from vehicle_roll_sim.bench import BENCHMARKS, TARGETS, meets
+def _check(args: argparse.Namespace) -> None:
+    if args.repeats is not None and args.repeats < 1:
+        raise VrsInputError(f"--repeats {args.repeats}: must be at least 1")
+    if args.duration is not None and not 0.5 <= args.duration <= 600.0:
+        raise VrsInputError(f"--duration {args.duration}: must be in [0.5, 600] s")
+    if args.generations is not None and args.generations < 1:
+        raise VrsInputError(f"--generations {args.generations}: must be at least 1")
 
-    names = args.only or list(BENCHMARKS)
-    results: dict[str, Any] = {}
-    for name in names:
-        started = time.perf_counter()
-        sys.stderr.write(f"bench {name} ...\n")
-        try:
-            values = BENCHMARKS[name]()
-        except ImportError as err:
-            raise VrsInputError(f"benchmark '{name}' needs a missing package: {err}") from err
-        results.update(values)
-        results[f"{name}_bench_s"] = time.perf_counter() - started
-    width = max(len(k) for k in results)
-    for key, value in results.items():
-        verdict = meets(key, value) if isinstance(value, float) else None
-        target = ""
-        if key in TARGETS:
-            op, goal = TARGETS[key]
-            target = f"  target {op} {goal:g}: {'met' if verdict else 'NOT met'}"
-        shown = f"{value:.6g}" if isinstance(value, float) else str(value)
-        sys.stderr.write(f"  {key:<{width}}  {shown}{target}\n")
+
+def _shown(value: Any) -> str:
+    return f"{value:.6g}" if isinstance(value, float) else str(value)
+
+
+def _table(results: dict[str, Any]) -> str:
+    numbers = {k: v for k, v in results.items() if k != "targets"}
+    targets: dict[str, dict[str, Any]] = results["targets"]
+    width = max(len(k) for k in [*numbers, *targets])
+    lines = [f"  {key:<{width}}  {_shown(value)}" for key, value in numbers.items()]
+    lines.append("targets:")
+    for key, t in targets.items():
+        verdict = {True: "met", False: "NOT met", None: "not run"}[t["meets"]]
+        value = "-" if t["value"] is None else _shown(t["value"])
+        lines.append(f"  {key:<{width}}  {value:>10}  target {t['op']} {t['target']:g}: "
+                     f"{verdict}")
+    return "\n".join(lines) + "\n"
+
+
+def run(args: argparse.Namespace) -> int:
+    from vehicle_roll_sim.bench import run_benchmarks
+
+    _check(args)
+    try:
+        results = run_benchmarks(args.only, repeats=args.repeats, duration=args.duration,
+                                 generations=args.generations)
+    except ImportError as err:
+        raise VrsInputError(f"a benchmark needs a missing package: {err} "
+                            "(make bench installs requirements-bench.txt)") from err
+    sys.stderr.write(_table(results))
     text = json.dumps(results, indent=None)
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)

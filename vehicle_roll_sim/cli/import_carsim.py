@@ -17,19 +17,11 @@ from typing import Any
 
 from vehicle_roll_sim.bag import write_benchmark_bag
 from vehicle_roll_sim.carsim import import_carsim
-from vehicle_roll_sim.carsim_par import write_vehicle_file
 from vehicle_roll_sim.errors import BagError
+from vehicle_roll_sim.physics.params import PARAMETER_NAMES
+from vehicle_roll_sim.vehicle_file import write_vehicle_file
 
 VEHICLE_FILE_NAME = "vehicle.yaml"
-
-
-def _model_parameter_names() -> frozenset[str] | None:
-    """Names the simulator accepts (parameters outside it go to vehicle.yaml as comments)."""
-    try:
-        from vehicle_roll_sim.physics.params import PARAMETER_NAMES
-    except ImportError:
-        return None
-    return frozenset(PARAMETER_NAMES)
 
 
 def register(subparsers: Any) -> None:
@@ -91,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
             benchmark.metadata.get("vehicle_parameter_provenance", {}),
             node_name=args.node_name,
             title=title or None,
-            known=_model_parameter_names(),
+            known=PARAMETER_NAMES,  # other names go to vehicle.yaml as comments
         )
     inputs = benchmark.inputs
     summary: dict[str, Any] = {

@@ -28,7 +28,7 @@ def register(subparsers: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from vehicle_roll_sim.report import build_report
+    from vehicle_roll_sim.reporting.report import build_report
 
     numbers = build_report(args.results, args.out, carsim=args.carsim,
                            carsim_results=args.carsim_results)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import math
 import sys
@@ -15,14 +14,10 @@ import numpy as np
 
 from vehicle_roll_sim.errors import ParameterError, ScenarioError
 from vehicle_roll_sim.physics.engine import MODELS, SimulationResult, simulate
-from vehicle_roll_sim.physics.params import VehicleParameters, load_vehicle_file
+from vehicle_roll_sim.physics.params import VehicleParameters
 from vehicle_roll_sim.physics.scenarios import SCENARIOS, make_scenario
-from vehicle_roll_sim.series import ROLL_FIELDS, InputSeries
-
-INPUT_COLUMNS: tuple[str, ...] = (
-    "steering_wheel_angle", "road_wheel_angle_fl", "road_wheel_angle_fr", "target_speed",
-    "drive_torque", "road_height_fl", "road_height_fr", "road_height_rl", "road_height_rr",
-)
+from vehicle_roll_sim.simulation_csv import write_simulation_csv
+from vehicle_roll_sim.vehicle_file import load_vehicle_file
 
 
 def register(subparsers: Any) -> None:
@@ -103,33 +98,6 @@ def summary(result: SimulationResult, *, scenario: str, total_wall_s: float) -> 
     }
 
 
-def input_columns(inputs: InputSeries, time: np.ndarray) -> dict[str, np.ndarray]:
-    """The inputs resampled on ``time`` (linear interpolation), by CSV column name."""
-    columns = {
-        "steering_wheel_angle": inputs.steering_wheel_angle,
-        "road_wheel_angle_fl": inputs.road_wheel_angle_fl,
-        "road_wheel_angle_fr": inputs.road_wheel_angle_fr,
-        "target_speed": inputs.target_speed,
-        "drive_torque": inputs.drive_torque,
-    }
-    for i, wheel in enumerate(("fl", "fr", "rl", "rr")):
-        columns[f"road_height_{wheel}"] = inputs.road_height[:, i]
-    return {name: np.interp(time, inputs.time, values) for name, values in columns.items()}
-
-
-def write_csv(path: Path, result: SimulationResult, inputs: InputSeries) -> None:
-    """``time``, the RollState fields, then the inputs; SI units."""
-    columns: dict[str, np.ndarray] = {"time": result.time}
-    columns.update({name: result.channel(name) for name in ROLL_FIELDS})
-    columns.update(input_columns(inputs, result.time))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as handle:
-        writer = csv.writer(handle)
-        writer.writerow(columns)
-        data = np.column_stack(list(columns.values()))
-        writer.writerows(data.tolist())
-
-
 def run(args: argparse.Namespace) -> int:
     params = vehicle_from_args(args.vehicle, args.overrides)
     options = {k: _option_value(v) for k, v in _parse_pairs(args.options, "--option").items()}
@@ -154,7 +122,7 @@ def run(args: argparse.Namespace) -> int:
     total = time.perf_counter() - started
     if args.out is not None:
         if args.out.suffix.lower() == ".csv":
-            write_csv(args.out, result, inputs)
+            write_simulation_csv(args.out, result, inputs)
         else:
             from vehicle_roll_sim.simulation_bag import write_simulation_bag
 

@@ -1,23 +1,18 @@
 """ROS 2 nodes: thin adapters around the ROS-free core.
 
-* :mod:`.sim_node`: the simulator (``sim_node``), real-time or lockstep.
+* :mod:`.sim_node`: the simulator (``sim_node``); its modes are the ROS-free
+  :mod:`.lockstep` (pairing inputs to stamps) and :mod:`.pacer` (realtime stepping and
+  the pacing thread), which exchange :mod:`.sim_io`'s rows and outputs with it.
 * :mod:`.benchmark_player_node`: plays a benchmark bag into the simulator.
 * :mod:`.arb_controller_node`: an example active anti-roll bar controller.
 * :mod:`.recorder`: records topics to a rosbag2/MCAP directory (``vrs record``,
   ``recorder_node``).
-* :mod:`.conversions`: messages <-> core arrays; :mod:`.parameters`: parameter descriptors.
+* :mod:`.tuner_node` with :mod:`.ros_evaluator`: NSGA-II tuning on a pool of sim nodes.
+* :mod:`.codec`: one CDR codec per message type, from the generated classes;
+  :mod:`.conversions`: messages <-> core arrays; :mod:`.parameters`: parameter
+  descriptors; :mod:`.publishing`: publishing a slow subscriber cannot break;
+  :mod:`.spin`: the ``main()`` every node executable runs.
 
 Only this package imports rclpy; the core (``vehicle_roll_sim.*`` outside ``nodes``) never
-does.
+does, nor do :mod:`.lockstep`, :mod:`.pacer`, :mod:`.sim_io` and :mod:`.recorder_topics`.
 """
-
-import os as _os
-
-
-def prefer_synchronous_publishing() -> None:
-    """Ask rmw_fastrtps for synchronous publication unless the user chose a mode
-    (``RMW_FASTRTPS_PUBLICATION_MODE``): the sample goes out in the publishing thread
-    instead of being handed to a writer thread, which halves the round trip of a
-    lockstep replay. Read when the DDS participant is created, so call it before
-    ``rclpy.init``; other RMWs ignore the variable."""
-    _os.environ.setdefault("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")

@@ -28,20 +28,15 @@ publishes zero moments, to compare passive and active runs without restarting).
 from __future__ import annotations
 
 import math
-import sys
 from typing import Any
 
-import rclpy
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from vehicle_roll_sim.errors import VrsError
 from vehicle_roll_sim.nodes import parameters as prm
-from vehicle_roll_sim.nodes import prefer_synchronous_publishing
 from vehicle_roll_sim.nodes.sim_node import INPUT_QOS
+from vehicle_roll_sim.nodes.spin import run_node
 from vehicle_roll_sim_msgs.msg import AntiRollBarCommand, RollState
 
 NODE_NAME = "arb_controller_node"
@@ -121,16 +116,7 @@ class ArbController(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    prefer_synchronous_publishing()
-    try:
-        with rclpy.init(args=args):
-            node = ArbController()
-            rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (VrsError, ParameterException) as err:  # bad parameters or bag: one clear line
-        sys.stderr.write(f"arb_controller_node: error: {err}\n")
-        raise SystemExit(2) from None
+    run_node(NODE_NAME, ArbController, args=args, synchronous_publishing=True)
 
 
 if __name__ == "__main__":

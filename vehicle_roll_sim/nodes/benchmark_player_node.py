@@ -9,7 +9,8 @@ on relative topics (so a namespace moves them with the sim):
 * ``benchmark/roll_state`` (RollState): the bag's reference ``/benchmark/roll_state``;
 * ``/clock`` (rosgraph_msgs/Clock) with each sample's stamp when ``publish_clock`` is true.
 
-Every header stamp is the recorded one. Parameters:
+Every header stamp is the recorded one: the messages go out as the bag's own serialized
+bytes (re-encoded only when the bag holds another layout of the message). Parameters:
 
 * ``bag`` (string): the bag to play (required);
 * ``rate`` (double, >= 0): playback speed factor; 1 = recorded timing. 0 = lockstep, as
@@ -35,30 +36,27 @@ restart) until it is stopped.
 from __future__ import annotations
 
 import math
-import sys
 import threading
 import time
 from collections import deque
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import rclpy
-from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
 
 from vehicle_roll_sim import bag as bagio
-from vehicle_roll_sim.errors import BagError, VrsError
+from vehicle_roll_sim.errors import BagError
+from vehicle_roll_sim.nodes import codec
 from vehicle_roll_sim.nodes import parameters as prm
-from vehicle_roll_sim.nodes import prefer_synchronous_publishing
-from vehicle_roll_sim.nodes.conversions import ns_to_stamp, stamp_of_cdr, stamp_to_ns
 from vehicle_roll_sim.nodes.publishing import publish_reliably
+from vehicle_roll_sim.nodes.spin import run_node
 from vehicle_roll_sim_msgs.msg import DriverInput, RoadInput, RollState
 
 NODE_NAME = "benchmark_player_node"
@@ -76,52 +74,60 @@ class Sample:
     """Everything published at one recorded stamp, in publishing order."""
 
     stamp_ns: int
-    messages: list[tuple[str, Any]] = field(default_factory=list)
+    messages: list[tuple[str, bytes]] = field(default_factory=list)  # (topic, CDR bytes)
     has_driver: bool = False
 
 
-def _header(ros_msg: Any, decoded: Any) -> None:
-    ros_msg.header.stamp = ns_to_stamp(bagio.stamp_of(decoded))
-    ros_msg.header.frame_id = str(decoded.header.frame_id)
+#: bag topic -> (the topic published, its codec); the order publishes a sample's messages in
+_TOPICS: dict[str, tuple[str, codec.Codec]] = {
+    bagio.ROAD_INPUT_TOPIC: ("road_input", codec.ROAD_INPUT),
+    bagio.DRIVER_INPUT_TOPIC: ("driver_input", codec.DRIVER_INPUT),
+    bagio.ROLL_STATE_TOPIC: ("benchmark/roll_state", codec.ROLL_STATE),
+}
+_ORDER = {key: i for i, (key, _codec) in enumerate(_TOPICS.values())}
 
 
-def _convert(topic: str, decoded: Any) -> tuple[str, Any]:
-    if topic == bagio.DRIVER_INPUT_TOPIC:
-        msg: Any = DriverInput()
-        for name in ("steering_wheel_angle", "road_wheel_angle_fl", "road_wheel_angle_fr",
-                     "target_speed", "drive_torque"):
-            setattr(msg, name, float(getattr(decoded, name)))
-        key = "driver_input"
-    elif topic == bagio.ROAD_INPUT_TOPIC:
-        msg = RoadInput()
-        msg.height = [float(h) for h in decoded.height]
-        key = "road_input"
-    else:
-        msg = RollState()
-        for name in bagio.ROLL_FIELDS:
-            setattr(msg, name, float(getattr(decoded, name)))
-        key = "benchmark/roll_state"
-    _header(msg, decoded)
-    return key, msg
-
-
-_ORDER = {"road_input": 0, "driver_input": 1, "benchmark/roll_state": 2}
+def _recoded(path: str | Path, topics: list[str]) -> Iterator[tuple[str, int, bytes]]:
+    """(topic, stamp, bytes) of ``topics`` decoded with the bag's own definition and
+    encoded with ours (a bag written with another version of the messages)."""
+    for topic, _log_time, decoded in bagio.iter_messages(path, topics):
+        _key, fields = _TOPICS[topic]
+        stamp = bagio.stamp_of(decoded)
+        try:
+            values = fields.values_of(decoded)
+        except (AttributeError, TypeError, ValueError) as err:
+            raise BagError(f"{path}: a {topic} message does not fit {fields.name}: "
+                           f"{err}") from err
+        encoder = fields.encoder(str(decoded.header.frame_id))
+        yield topic, stamp, encoder.encode(stamp, values)
 
 
 def load_samples(path: str | Path) -> list[Sample]:
-    """The bag's messages grouped by header stamp, road before driver before reference."""
+    """The bag's messages as serialized bytes, grouped by header stamp, road before driver
+    before reference. The bag's own CDR bytes are published as they are when they have
+    exactly our message layout (the usual case); otherwise they are re-encoded."""
     present = bagio.bag_topics(path)
     if bagio.DRIVER_INPUT_TOPIC not in present:
         raise BagError(f"{path}: no {bagio.DRIVER_INPUT_TOPIC} topic; topics present: "
                        + (", ".join(sorted(present)) or "none"))
     topics = [t for t in bagio.BENCHMARK_TOPICS if t in present]
+    messages: list[tuple[str, int, bytes]] = []
+    recode: set[str] = set()
+    for topic, _log_time, msgtype, raw in bagio.iter_raw_messages(path, topics):
+        stamp = codec.Codec.stamp(raw)
+        if (stamp is None or msgtype != bagio.BENCHMARK_TOPICS[topic]
+                or not _TOPICS[topic][1].is_exact(raw)):
+            recode.add(topic)
+        elif topic not in recode:
+            messages.append((topic, stamp, raw))
+    if recode:
+        messages = [m for m in messages if m[0] not in recode]
+        messages.extend(_recoded(path, sorted(recode)))
     by_stamp: dict[int, Sample] = {}
-    for topic, _log_time, decoded in bagio.iter_messages(path, topics):
-        key, msg = _convert(topic, decoded)
-        stamp = stamp_to_ns(msg.header.stamp)
+    for topic, stamp, data in messages:
+        key = _TOPICS[topic][0]
         sample = by_stamp.setdefault(stamp, Sample(stamp))
-        # serialised once here: publishing bytes skips the conversion per message
-        sample.messages.append((key, serialize_message(msg)))
+        sample.messages.append((key, data))
         sample.has_driver = sample.has_driver or key == "driver_input"
     samples = [by_stamp[s] for s in sorted(by_stamp)]
     for sample in samples:
@@ -187,9 +193,9 @@ class BenchmarkPlayer(Node):
 
     # -------------------------------------------------------------------- callbacks
     def _on_roll_state(self, data: bytes) -> None:
-        stamp = stamp_of_cdr(data)
+        stamp = codec.Codec.stamp(data)
         if stamp is None:
-            stamp = stamp_to_ns(deserialize_message(data, RollState).header.stamp)
+            stamp = codec.ROLL_STATE.decode_any(data)[0]
         with self._ack:
             if stamp > self._acked_ns:
                 self._acked_ns = stamp
@@ -210,7 +216,12 @@ class BenchmarkPlayer(Node):
         self._restart.set()
         with self._ack:
             self._ack.notify_all()
-        self._thread.join(timeout=5.0)
+        if self._thread.is_alive():
+            self._thread.join(timeout=5.0)
+
+    def destroy_node(self) -> None:
+        self.stop()
+        super().destroy_node()
 
     # --------------------------------------------------------------------- playback
     def send(self, publisher: Publisher, msg: Any) -> bool:
@@ -302,7 +313,7 @@ class BenchmarkPlayer(Node):
                 if delay > 0.0 and self._restart.wait(delay):
                     return False
             if self._clock_pub is not None:
-                self.send(self._clock_pub, ClockMsg(clock=ns_to_stamp(sample.stamp_ns)))
+                self.send(self._clock_pub, codec.clock_message(sample.stamp_ns))
             for key, msg in sample.messages:
                 if not self.send(pubs[key], msg):
                     return False
@@ -392,7 +403,7 @@ class _LockstepPass:
             if sample.has_driver and len(self.outstanding) >= self._window:
                 return
             if clock is not None:
-                player.send(clock, ClockMsg(clock=ns_to_stamp(sample.stamp_ns)))
+                player.send(clock, codec.clock_message(sample.stamp_ns))
             for key, msg in sample.messages:
                 if not player.send(pubs[key], msg):
                     return  # stopping
@@ -404,19 +415,7 @@ class _LockstepPass:
 
 
 def main(args: list[str] | None = None) -> None:
-    prefer_synchronous_publishing()
-    try:
-        with rclpy.init(args=args):
-            node = BenchmarkPlayer()
-            try:
-                rclpy.spin(node)
-            finally:
-                node.stop()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (VrsError, ParameterException) as err:  # bad parameters or bag: one clear line
-        sys.stderr.write(f"benchmark_player_node: error: {err}\n")
-        raise SystemExit(2) from None
+    run_node(NODE_NAME, BenchmarkPlayer, args=args, synchronous_publishing=True)
 
 
 if __name__ == "__main__":

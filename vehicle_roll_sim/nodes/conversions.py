@@ -1,203 +1,71 @@
-"""Translations between ROS messages and the core's arrays (no node state here).
+"""The simulator's messages <-> the core's arrays (no node state here), on top of the
+codecs of :mod:`.codec`:
 
-* input messages -> the engine's input row (layout ``layout.IN_*``), with the checks that
-  decide whether an input message is usable (:func:`driver_input_problem`, ...);
-* the engine's output channels (layout ``layout.CH_*``) -> ``RollState``,
-  ``WheelStates`` and ``sensor_msgs/Imu`` (:class:`OutputMessages`);
-* ``RunScenario`` requests -> :class:`~vehicle_roll_sim.series.InputSeries`;
-* stamps: ``builtin_interfaces/Time`` <-> integer nanoseconds.
+* :class:`Input`: an input topic, its codec, its slot in the engine's input row and its
+  plausibility check (:data:`DRIVER_INPUT`, :data:`ROAD_INPUT`, :data:`ARB_COMMAND`);
+* :class:`Outputs`: the engine's channels (layout ``layout.CH_*``) -> the serialized
+  ``roll_state``, ``wheel_states`` and ``imu`` messages;
+* ``RunScenario`` requests <-> :class:`~vehicle_roll_sim.series.InputSeries`
+  (:func:`scenario_inputs`, :func:`scenario_request`).
+
+Field names come from the generated classes: RollState and WheelStates fields are matched
+to the channels of ``layout.ROLL_STATE_CHANNELS`` / ``WHEEL_STATE_CHANNELS`` by name, the
+input messages' fields to their row slots by position (checked at import), the
+RunScenario fields to the InputSeries fields by name.
 """
 
 from __future__ import annotations
 
 import array
+import dataclasses
 import math
-import struct
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from builtin_interfaces.msg import Time
-from sensor_msgs.msg import Imu
-from std_msgs.msg import Header
 
+from vehicle_roll_sim.nodes import codec
+from vehicle_roll_sim.nodes.sim_io import ARB, DRIVER, MAX_TARGET_SPEED, ROAD, values_problem
 from vehicle_roll_sim.physics.layout import (
     CH_HEADING,
     CH_LATERAL_ACCELERATION,
+    CH_LATERAL_SPEED,
     CH_PITCH_ANGLE,
     CH_ROLL_ANGLE,
     CH_ROLL_RATE,
     CH_YAW_RATE,
-    IN_DRIVE_TORQUE,
-    IN_ROAD_HEIGHT,
-    IN_ROAD_WHEEL_ANGLE_FL,
-    IN_ROAD_WHEEL_ANGLE_FR,
-    IN_ROLL_MOMENT_FRONT,
-    IN_ROLL_MOMENT_REAR,
-    IN_STEERING_WHEEL_ANGLE,
-    IN_TARGET_SPEED,
-    N_INPUTS,
     ROLL_STATE_CHANNELS,
     WHEEL_STATE_CHANNELS,
 )
 from vehicle_roll_sim.physics.params import GRAVITY
-from vehicle_roll_sim.series import ROLL_FIELDS, InputSeries
-from vehicle_roll_sim_msgs.msg import RollState, WheelStates
-
-NS_PER_S = 1_000_000_000
-
-# Plausibility limits of input messages; a message outside them is dropped (and counted).
-MAX_STEERING_WHEEL_ANGLE = 4.0 * math.pi  # rad, two turns
-MAX_ROAD_WHEEL_ANGLE = 0.5 * math.pi  # rad
-MAX_TARGET_SPEED = 100.0  # m/s (the engine's equilibrium range is [0, 100] m/s)
-MAX_DRIVE_TORQUE = 1.0e5  # N m
-MAX_ROAD_HEIGHT = 1.0  # m
-MAX_ROLL_MOMENT = 1.0e6  # N m
-
-_ROLL_ITEMS = tuple(ROLL_STATE_CHANNELS.items())
-_ROLL_INDEX = np.array([ROLL_STATE_CHANNELS[name] for name in ROLL_FIELDS])
-_WHEEL_ITEMS = tuple(WHEEL_STATE_CHANNELS.items())
-
-
-# ------------------------------------------------------------------------------ stamps
-def stamp_to_ns(stamp: Any) -> int:
-    return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
-
-
-def ns_to_stamp(ns: int) -> Time:
-    sec, nanosec = divmod(int(ns), NS_PER_S)
-    return Time(sec=sec, nanosec=nanosec)
-
-
-def make_header(stamp_ns: int, frame_id: str) -> Header:
-    return Header(stamp=ns_to_stamp(stamp_ns), frame_id=frame_id)
-
-
-# --------------------------------------------------------------------------------- CDR
-# The simulator's hot path reads its inputs and writes roll_state as raw CDR (what DDS
-# carries: a 4-byte encapsulation header, then the fields, each aligned to its size
-# relative to the payload start). That skips building Python message objects for every
-# sample. Only plain CDR (XCDR1, little or big endian: what rmw_fastrtps and
-# rmw_cyclonedds send) is parsed here; anything else goes through rclpy's deserializer.
-_CDR_LE = b"\x00\x01\x00\x00"
-
-
-def parse_stamped_doubles(data: bytes, count: int) -> tuple[int, tuple[float, ...]] | None:
-    """(stamp ns, the ``count`` float64 fields after the header) of a CDR message whose
-    fields are ``std_msgs/Header header`` then ``count`` float64 values; None when the
-    encoding is not plain CDR or the data is too short."""
-    if len(data) < 16 or data[0] != 0 or data[1] > 1:
-        return None
-    order = "<" if data[1] == 1 else ">"
-    sec, nanosec, length = struct.unpack_from(order + "iII", data, 4)
-    offset = (8 + 4 + length + 7) & ~7  # payload offset of the first float64
-    if 4 + offset + 8 * count > len(data):
-        return None
-    return (sec * NS_PER_S + nanosec,
-            struct.unpack_from(f"{order}{count}d", data, 4 + offset))
-
-
-def stamp_of_cdr(data: bytes) -> int | None:
-    """Header stamp (ns) of a plain-CDR message that starts with a std_msgs/Header."""
-    if len(data) < 12 or data[0] != 0 or data[1] > 1:
-        return None
-    sec, nanosec = struct.unpack_from("<iI" if data[1] == 1 else ">iI", data, 4)
-    return sec * NS_PER_S + nanosec
-
-
-class RollStateWriter:
-    """Serialises RollState messages (little-endian CDR) straight from the channels."""
-
-    def __init__(self, frame_id: str) -> None:
-        self.set_frame_id(frame_id)
-
-    def set_frame_id(self, frame_id: str) -> None:
-        text = frame_id.encode("utf-8") + b"\x00"
-        pad = (-(12 + len(text))) % 8
-        self._middle = struct.pack("<I", len(text)) + text + b"\x00" * pad
-
-    def serialise(self, stamp_ns: int, ch: np.ndarray) -> bytes:
-        sec, nanosec = divmod(int(stamp_ns), NS_PER_S)
-        return b"".join((_CDR_LE, struct.pack("<iI", sec, nanosec), self._middle,
-                         np.ascontiguousarray(ch[_ROLL_INDEX], dtype="<f8").tobytes()))
+from vehicle_roll_sim.series import InputSeries
+from vehicle_roll_sim_msgs.srv import RunScenario
 
 
 # ------------------------------------------------------------------------------ inputs
-def neutral_row(target_speed: float = 0.0) -> np.ndarray:
-    """An input row with no steering, flat road, no active moment, the speed controller
-    holding ``target_speed``."""
-    row = np.zeros(N_INPUTS)
-    row[IN_ROAD_WHEEL_ANGLE_FL] = math.nan
-    row[IN_ROAD_WHEEL_ANGLE_FR] = math.nan
-    row[IN_DRIVE_TORQUE] = math.nan
-    row[IN_TARGET_SPEED] = target_speed
-    return row
+@dataclass(frozen=True)
+class Input:
+    """An input topic of the simulator: its codec and its slot in the input row."""
+
+    topic: str
+    codec: codec.Codec
+    slot: slice
+
+    def __post_init__(self) -> None:
+        if self.slot.stop - self.slot.start != self.codec.size:
+            raise TypeError(f"{self.codec.name} has {self.codec.size} float64 values, its "
+                            f"slot in the input row {self.slot.stop - self.slot.start}")
+
+    def problem(self, values: Sequence[float]) -> str:
+        """Why these values are unusable ('' when they are fine)."""
+        return values_problem(self.codec.labels, values)
 
 
-def _bad(name: str, value: float, limit: float, unit: str, *, nan_ok: bool = False) -> str:
-    if math.isnan(value) and nan_ok:
-        return ""
-    if not math.isfinite(value):
-        return f"{name} = {value!r} is not finite"
-    if abs(value) > limit:
-        return f"{name} = {value:g} {unit} is outside [-{limit:g}, {limit:g}] {unit}"
-    return ""
-
-
-def driver_input_problem(msg: Any) -> str:
-    """Why a DriverInput message is unusable ('' when it is fine)."""
-    return driver_values_problem((msg.steering_wheel_angle, msg.road_wheel_angle_fl,
-                                  msg.road_wheel_angle_fr, msg.target_speed,
-                                  msg.drive_torque))
-
-
-def driver_values_problem(values: tuple[float, ...]) -> str:
-    """Like :func:`driver_input_problem`, for (steering wheel angle, road wheel angle fl,
-    fr, target speed, drive torque)."""
-    steering, rwa_fl, rwa_fr, speed, torque = (float(v) for v in values)
-    if not math.isfinite(speed):
-        return f"target_speed = {speed!r} is not finite"
-    if not 0.0 <= speed <= MAX_TARGET_SPEED:
-        return f"target_speed = {speed:g} m/s is outside [0, {MAX_TARGET_SPEED:g}] m/s"
-    return (_bad("steering_wheel_angle", steering, MAX_STEERING_WHEEL_ANGLE, "rad")
-            or _bad("road_wheel_angle_fl", rwa_fl, MAX_ROAD_WHEEL_ANGLE, "rad", nan_ok=True)
-            or _bad("road_wheel_angle_fr", rwa_fr, MAX_ROAD_WHEEL_ANGLE, "rad", nan_ok=True)
-            or _bad("drive_torque", torque, MAX_DRIVE_TORQUE, "N m", nan_ok=True))
-
-
-def road_input_problem(msg: Any) -> str:
-    return road_values_problem(tuple(msg.height))
-
-
-def road_values_problem(heights: tuple[float, ...]) -> str:
-    if len(heights) != 4:
-        return f"height has {len(heights)} values, expected 4"
-    for wheel, value in zip(("fl", "fr", "rl", "rr"), heights, strict=True):
-        problem = _bad(f"height[{wheel}]", float(value), MAX_ROAD_HEIGHT, "m")
-        if problem:
-            return problem
-    return ""
-
-
-def arb_command_problem(msg: Any) -> str:
-    return (_bad("roll_moment_front", float(msg.roll_moment_front), MAX_ROLL_MOMENT, "N m")
-            or _bad("roll_moment_rear", float(msg.roll_moment_rear), MAX_ROLL_MOMENT, "N m"))
-
-
-def set_driver(row: np.ndarray, msg: Any) -> None:
-    row[IN_STEERING_WHEEL_ANGLE] = msg.steering_wheel_angle
-    row[IN_ROAD_WHEEL_ANGLE_FL] = msg.road_wheel_angle_fl
-    row[IN_ROAD_WHEEL_ANGLE_FR] = msg.road_wheel_angle_fr
-    row[IN_TARGET_SPEED] = msg.target_speed
-    row[IN_DRIVE_TORQUE] = msg.drive_torque
-
-
-def set_road(row: np.ndarray, heights: Any) -> None:
-    row[IN_ROAD_HEIGHT:IN_ROAD_HEIGHT + 4] = heights
-
-
-def set_roll_moment(row: np.ndarray, front: float, rear: float) -> None:
-    row[IN_ROLL_MOMENT_FRONT] = front
-    row[IN_ROLL_MOMENT_REAR] = rear
+DRIVER_INPUT = Input("driver_input", codec.DRIVER_INPUT, DRIVER)
+ROAD_INPUT = Input("road_input", codec.ROAD_INPUT, ROAD)
+ARB_COMMAND = Input("arb_command", codec.ARB_COMMAND, ARB)
 
 
 # ----------------------------------------------------------------------------- outputs
@@ -227,9 +95,28 @@ def specific_force(roll: float, pitch: float, accel_x: float, accel_y: float
     return bx, cphi * accel_y + sphi * bz, -sphi * accel_y + cphi * bz
 
 
-class OutputMessages:
-    """The three output messages of the simulator, built once and refilled per sample
-    (publishing serialises them at once, so reuse is safe and saves the constructors).
+def _channel_index(fields: codec.Codec, channels: dict[str, int]) -> np.ndarray:
+    """The channel of every value of a message whose fields are named like the channels
+    (an array field of four takes four consecutive channels)."""
+    index: list[int] = []
+    for name in fields.names:
+        width = fields.slice(name).stop - fields.slice(name).start
+        index.extend(range(channels[name], channels[name] + width))
+    return np.array(index)
+
+
+_ROLL_INDEX = _channel_index(codec.ROLL_STATE, ROLL_STATE_CHANNELS)
+_WHEEL_INDEX = _channel_index(codec.WHEEL_STATES, WHEEL_STATE_CHANNELS)
+_IMU_ORIENTATION = slice(codec.IMU.slice("orientation.x").start,
+                         codec.IMU.slice("orientation.w").stop)
+_IMU_RATE = slice(codec.IMU.slice("angular_velocity.x").start,
+                  codec.IMU.slice("angular_velocity.z").stop)
+_IMU_ACCEL = slice(codec.IMU.slice("linear_acceleration.x").start,
+                   codec.IMU.slice("linear_acceleration.z").stop)
+
+
+class Outputs:
+    """The simulator's output messages, serialized straight from the channels.
 
     Imu (sensor_msgs/Imu), an ideal IMU at the body's reference point, axes fixed to the
     body (REP 103/145):
@@ -244,51 +131,35 @@ class OutputMessages:
     """
 
     def __init__(self, frame_id: str) -> None:
-        self.roll_state = RollState()
-        self.wheel_states = WheelStates()
-        self.imu = Imu()
-        self.set_frame_id(frame_id)
+        self._roll = codec.ROLL_STATE.encoder(frame_id)
+        self._wheels = codec.WHEEL_STATES.encoder(frame_id)
+        self._imu = codec.IMU.encoder(frame_id)
+        self._imu_values = np.zeros(codec.IMU.size)
 
     def set_frame_id(self, frame_id: str) -> None:
-        for msg in (self.roll_state, self.wheel_states, self.imu):
-            msg.header.frame_id = frame_id
+        for encoder in (self._roll, self._wheels, self._imu):
+            encoder.frame_id = frame_id
 
-    def fill(self, stamp_ns: int, ch: np.ndarray, pitch_rate: float, accel_x: float,
-             roll_state: bool = True, wheel_states: bool = True, imu: bool = True) -> None:
-        """Fill the messages (those whose flag is true) from the channels ``ch`` (layout
-        ``layout.CH_*``) at ``stamp_ns``; ``accel_x`` is the longitudinal acceleration
-        of the body, m/s^2."""
-        sec, nanosec = divmod(int(stamp_ns), NS_PER_S)
-        values = ch.tolist()
-        if roll_state:
-            msg = self.roll_state
-            msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nanosec
-            for name, index in _ROLL_ITEMS:
-                setattr(msg, name, values[index])
-        if wheel_states:
-            wheels = self.wheel_states
-            wheels.header.stamp.sec, wheels.header.stamp.nanosec = sec, nanosec
-            for name, start in _WHEEL_ITEMS:
-                setattr(wheels, name, ch[start:start + 4].copy())
-        if not imu:
-            return
-        self._fill_imu(sec, nanosec, values, pitch_rate, accel_x)
+    def roll_state(self, stamp_ns: int, ch: np.ndarray) -> bytes:
+        return self._roll.encode(stamp_ns, ch[_ROLL_INDEX])
 
-    def _fill_imu(self, sec: int, nanosec: int, values: list[float], pitch_rate: float,
-                  accel_x: float) -> None:
-        imu = self.imu
-        imu.header.stamp.sec, imu.header.stamp.nanosec = sec, nanosec
-        roll, pitch = values[CH_ROLL_ANGLE], values[CH_PITCH_ANGLE]
-        q = imu.orientation
-        q.x, q.y, q.z, q.w = quaternion_from_euler(roll, pitch, values[CH_HEADING])
-        w = imu.angular_velocity
-        w.x, w.y, w.z = values[CH_ROLL_RATE], float(pitch_rate), values[CH_YAW_RATE]
-        a = imu.linear_acceleration
-        a.x, a.y, a.z = specific_force(roll, pitch, float(accel_x),
-                                       values[CH_LATERAL_ACCELERATION])
+    def wheel_states(self, stamp_ns: int, ch: np.ndarray) -> bytes:
+        return self._wheels.encode(stamp_ns, ch[_WHEEL_INDEX])
+
+    def imu(self, stamp_ns: int, ch: np.ndarray, pitch_rate: float, du_dt: float) -> bytes:
+        """The Imu at ``stamp_ns``; ``du_dt`` is the rate of the longitudinal speed."""
+        roll, pitch = float(ch[CH_ROLL_ANGLE]), float(ch[CH_PITCH_ANGLE])
+        # body-frame longitudinal acceleration: du/dt - v r
+        accel_x = float(du_dt) - float(ch[CH_LATERAL_SPEED]) * float(ch[CH_YAW_RATE])
+        values = self._imu_values
+        values[_IMU_ORIENTATION] = quaternion_from_euler(roll, pitch, float(ch[CH_HEADING]))
+        values[_IMU_RATE] = (ch[CH_ROLL_RATE], float(pitch_rate), ch[CH_YAW_RATE])
+        values[_IMU_ACCEL] = specific_force(roll, pitch, accel_x,
+                                            float(ch[CH_LATERAL_ACCELERATION]))
+        return self._imu.encode(stamp_ns, values)
 
 
-def float_array(values: np.ndarray) -> array.array:
+def float_array(values: np.ndarray | Sequence[float]) -> array.array:
     """A float64 sequence field value (``array('d')``), built without a Python loop."""
     out = array.array("d")
     out.frombytes(np.ascontiguousarray(values, dtype=np.float64).tobytes())
@@ -296,8 +167,38 @@ def float_array(values: np.ndarray) -> array.array:
 
 
 # ------------------------------------------------------------------------- RunScenario
-SCENARIO_OPTIONAL = ("road_wheel_angle_fl", "road_wheel_angle_fr", "road_height_fl",
-                     "road_height_fr", "road_height_rl", "road_height_rr")
+# RunScenario's request fields are InputSeries fields by name, except road_height_<wheel>
+# (a column of InputSeries.road_height) and output_time.
+_REQUEST_FIELDS = tuple(RunScenario.Request.get_fields_and_field_types())
+_ROAD_FIELD = re.compile(r"^road_height_(\w\w)$")
+_SERIES_FIELDS = tuple(f.name for f in dataclasses.fields(InputSeries))
+SCENARIO_REQUIRED = ("time", "steering_wheel_angle", "target_speed")
+_INPUT_COLUMNS = tuple(n for n in _REQUEST_FIELDS if n not in ("time", "output_time"))
+
+
+def _check_request_fields() -> None:
+    for name in _INPUT_COLUMNS:
+        road = _ROAD_FIELD.match(name)
+        if not (name in _SERIES_FIELDS or (road and road.group(1) in codec.WHEELS)):
+            raise TypeError(f"RunScenario.Request.{name} is no InputSeries field")
+
+
+_check_request_fields()
+
+
+def _column(request: Any, name: str, n: int) -> np.ndarray | None:
+    values = getattr(request, name)
+    if len(values) == 0:
+        if name in SCENARIO_REQUIRED:
+            raise ValueError(f"{name} is empty; it needs {n} values, one per time sample")
+        return None
+    if len(values) != n:
+        raise ValueError(f"{name} has {len(values)} values, time has {n}")
+    data = np.array(values, dtype=np.float64)
+    if not np.all(np.isfinite(data)):
+        raise ValueError(f"{name} has a non-finite value at index "
+                         f"{int(np.argmax(~np.isfinite(data)))}")
+    return data
 
 
 def scenario_inputs(request: Any) -> tuple[InputSeries, np.ndarray | None]:
@@ -307,7 +208,7 @@ def scenario_inputs(request: Any) -> tuple[InputSeries, np.ndarray | None]:
     does not start at 0, arrays whose length differs from ``time``, non-finite values,
     bad ``output_time``.
     """
-    time = np.frombuffer(request.time, dtype=np.float64) if len(request.time) else np.empty(0)
+    time = np.array(request.time, dtype=np.float64)
     n = time.size
     if n == 0:
         raise ValueError("time is empty: give at least one sample, starting at 0 s")
@@ -319,45 +220,61 @@ def scenario_inputs(request: Any) -> tuple[InputSeries, np.ndarray | None]:
     if n > 1 and np.any(np.diff(time) <= 0.0):
         raise ValueError(f"time must be strictly increasing (at index "
                          f"{int(np.argmax(np.diff(time) <= 0.0)) + 1})")
-
-    def column(name: str, required: bool) -> np.ndarray | None:
-        values = getattr(request, name)
-        if len(values) == 0:
-            if required:
-                raise ValueError(f"{name} is empty; it needs {n} values, one per time sample")
-            return None
-        if len(values) != n:
-            raise ValueError(f"{name} has {len(values)} values, time has {n}")
-        data = np.frombuffer(values, dtype=np.float64)
-        if not np.all(np.isfinite(data)):
-            raise ValueError(f"{name} has a non-finite value at index "
-                             f"{int(np.argmax(~np.isfinite(data)))}")
-        return data
-
-    steering = column("steering_wheel_angle", True)
-    speed = column("target_speed", True)
-    assert steering is not None and speed is not None
+    columns = {name: _column(request, name, n) for name in _INPUT_COLUMNS}
+    speed = columns["target_speed"]
+    assert speed is not None
     if np.any(speed < 0.0) or np.any(speed > MAX_TARGET_SPEED):
         raise ValueError(f"target_speed must be within [0, {MAX_TARGET_SPEED:g}] m/s")
-    optional = {name: column(name, False) for name in SCENARIO_OPTIONAL}
-    nan = np.full(n, np.nan)
     road = np.zeros((n, 4))
-    for i, wheel in enumerate(("fl", "fr", "rl", "rr")):
-        values = optional[f"road_height_{wheel}"]
-        if values is not None:
-            road[:, i] = values
-    rwa_fl = optional["road_wheel_angle_fl"]
-    rwa_fr = optional["road_wheel_angle_fr"]
-    inputs = InputSeries(
-        time=time.copy(), steering_wheel_angle=steering.copy(),
-        road_wheel_angle_fl=nan if rwa_fl is None else rwa_fl.copy(),
-        road_wheel_angle_fr=nan.copy() if rwa_fr is None else rwa_fr.copy(),
-        target_speed=speed.copy(), drive_torque=nan.copy(), road_height=road)
+    for i, wheel in enumerate(codec.WHEELS):
+        height = columns.get(f"road_height_{wheel}")
+        if height is not None:
+            road[:, i] = height
+    series: dict[str, Any] = {"time": time, "road_height": road}
+    for name in _SERIES_FIELDS:
+        if name not in series:
+            given = columns.get(name)
+            series[name] = np.full(n, np.nan) if given is None else given
     output_time: np.ndarray | None = None
     if len(request.output_time):
-        output_time = np.frombuffer(request.output_time, dtype=np.float64).copy()
+        output_time = np.array(request.output_time, dtype=np.float64)
         if not np.all(np.isfinite(output_time)):
             raise ValueError("output_time has a non-finite value")
         if output_time[0] < 0.0 or np.any(np.diff(output_time) < 0.0):
             raise ValueError("output_time must be >= 0 s and non-decreasing")
-    return inputs, output_time
+    return InputSeries(**series), output_time
+
+
+def scenario_request(inputs: InputSeries, output_time: np.ndarray) -> Any:
+    """The RunScenario request that :func:`scenario_inputs` turns back into ``inputs``
+    (optional columns left empty where they hold their default: NaN angles, flat road).
+    ValueError for what the request cannot carry: a column given for some samples only,
+    any other field of ``inputs`` that is not at its default (the drive torque)."""
+    request = RunScenario.Request()
+    request.time = float_array(inputs.time)
+    request.output_time = float_array(output_time)
+    for name in _INPUT_COLUMNS:
+        road = _ROAD_FIELD.match(name)
+        if road:
+            height = inputs.road_height[:, codec.WHEELS.index(road.group(1))]
+            if np.any(height != 0.0):
+                setattr(request, name, float_array(height))
+            continue
+        values = getattr(inputs, name)
+        given = np.isfinite(values)
+        if name in SCENARIO_REQUIRED or np.all(given):
+            setattr(request, name, float_array(values))
+        elif np.any(given):
+            raise ValueError(f"{name} is given for some samples only; ~/run_scenario "
+                             "takes it for every sample or none")
+    for name in _SERIES_FIELDS:
+        if name not in _REQUEST_FIELDS and name != "road_height" \
+                and np.any(np.isfinite(getattr(inputs, name))):
+            raise ValueError(f"its inputs give {name}, which ~/run_scenario cannot take")
+    return request
+
+
+#: The RunScenario response's series: channels of the engine's result by name.
+SCENARIO_OUTPUTS = tuple(name for name, kind in
+                         RunScenario.Response.get_fields_and_field_types().items()
+                         if kind == "sequence<double>")

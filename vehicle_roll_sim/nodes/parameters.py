@@ -19,8 +19,8 @@ from rcl_interfaces.msg import (
     SetParametersResult,
 )
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 
-from vehicle_roll_sim.errors import ParameterError
 from vehicle_roll_sim.physics.params import PARAMETER_SPECS, VehicleParameters
 
 
@@ -67,21 +67,17 @@ def declare_vehicle_parameters(node: Node, defaults: VehicleParameters) -> dict[
     values in force."""
     values: dict[str, float] = {}
     for name in PARAMETER_SPECS:
-        param = node.declare_parameter(name, float(getattr(defaults, name)),
-                                       vehicle_descriptor(name))
+        param: Parameter[Any] = node.declare_parameter(
+            name, float(getattr(defaults, name)), vehicle_descriptor(name))
         values[name] = float(param.value)
     return values
-
-
-def range_text(name: str) -> str:
-    spec = PARAMETER_SPECS[name]
-    return f"[{spec.minimum:g}, {spec.maximum:g}] {spec.unit}"
 
 
 def check_vehicle(values: Mapping[str, float]) -> VehicleParameters:
     """VehicleParameters from a complete name -> value mapping; ParameterError naming the
     parameter and its range otherwise."""
-    return VehicleParameters(**{name: float(value) for name, value in values.items()})
+    floats: dict[str, Any] = {name: float(value) for name, value in values.items()}
+    return VehicleParameters(**floats)
 
 
 def refuse(reason: str) -> SetParametersResult:
@@ -90,10 +86,6 @@ def refuse(reason: str) -> SetParametersResult:
 
 def accept() -> SetParametersResult:
     return SetParametersResult(successful=True)
-
-
-def parameter_error_text(err: ParameterError) -> str:
-    return str(err)
 
 
 def values_of(parameters: list[Any]) -> dict[str, Any]:

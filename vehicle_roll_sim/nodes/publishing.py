@@ -1,9 +1,10 @@
 """Publishing that a slow subscriber cannot break.
 
 A reliable writer whose history is full of samples a subscriber has not acknowledged
-refuses the next one (rmw_fastrtps: "cannot publish data" after its blocking time), and
-rclpy raises. :func:`publish_reliably` waits and tries again instead, so a subscriber that
-falls behind slows the publisher down rather than losing samples or ending the node.
+refuses the next one (rmw_fastrtps: "cannot publish data" after its blocking time),
+and rclpy raises its RCLError (a RuntimeError). :func:`publish_reliably` waits and tries
+again instead, so a subscriber that falls behind slows the publisher down rather than
+losing samples or ending the node.
 """
 
 from __future__ import annotations
@@ -12,7 +13,6 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 
@@ -30,7 +30,7 @@ def publish_reliably(node: Node, publisher: Publisher, msg: Any,
         try:
             publisher.publish(msg)
             return True
-        except _rclpy.RCLError as err:
+        except RuntimeError as err:  # rclpy's RCLError; its class is not public API
             if stopping() or not node.context.ok():
                 return False
             now = time.monotonic()

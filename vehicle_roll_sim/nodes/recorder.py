@@ -22,15 +22,13 @@ from __future__ import annotations
 
 import importlib
 import signal
-import sys
 import threading
 import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
@@ -39,6 +37,7 @@ from vehicle_roll_sim.bag import BAG_VERSION, make_typestore
 from vehicle_roll_sim.errors import BagError
 from vehicle_roll_sim.nodes import parameters as prm
 from vehicle_roll_sim.nodes.recorder_topics import DEFAULT_TOPICS, KNOWN_TYPES
+from vehicle_roll_sim.nodes.spin import ros_session, run_node
 
 NODE_NAME = "recorder_node"
 RECORD_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
@@ -82,7 +81,7 @@ class RecorderNode(Node):
         self._writer = Writer(path, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
         self._writer.open()
         self._closed = False
-        self._last_message = time.monotonic()
+        self.last_message = time.monotonic()
         self._connections: dict[str, Any] = {}
         self._topic_of: dict[str, str] = {}
         for name in names:
@@ -133,7 +132,7 @@ class RecorderNode(Node):
                     return
                 self._writer.write(self._connections[name], stamp, data)
                 self.counts[self._topic_of[name]] += 1
-                self._last_message = time.monotonic()
+                self.last_message = time.monotonic()
         return callback
 
     @property
@@ -160,7 +159,14 @@ class StopFlag:
         for signum in (signal.SIGINT, signal.SIGTERM):
             self._previous[signum] = signal.signal(signum, self._handle)
 
-    def _handle(self, signum: int, frame: Any) -> None:
+    def __enter__(self) -> StopFlag:
+        self.install()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.restore()
+
+    def _handle(self, signum: int, frame: object) -> None:
         self.event.set()
 
     def restore(self) -> None:
@@ -168,50 +174,56 @@ class StopFlag:
             signal.signal(signum, handler)
 
 
+def _record(node: RecorderNode, stop: threading.Event, duration: float | None = None
+            ) -> dict[str, int]:
+    """Take messages until ``stop`` is set (or ``duration`` s), then what has arrived
+    already, and close the bag; messages per topic."""
+    executor = SingleThreadedExecutor(context=node.context)
+    executor.add_node(node)
+    try:
+        deadline = None if duration is None else time.monotonic() + duration
+        while not stop.is_set():
+            if deadline is not None and time.monotonic() >= deadline:
+                break
+            executor.spin_once(timeout_sec=0.1)
+        # take what has arrived already, then close
+        started = time.monotonic()
+        node.last_message = started
+        while (time.monotonic() - node.last_message < DRAIN_QUIET_S
+               and time.monotonic() - started < DRAIN_MAX_S):
+            executor.spin_once(timeout_sec=0.02)
+    finally:
+        node.close()
+        executor.shutdown(timeout_sec=1.0)
+    return dict(node.counts)
+
+
 def record(out: str, topics: Sequence[str] | None = None, *, args: list[str] | None = None,
            duration: float | None = None, namespace: str | None = None) -> dict[str, int]:
     """Record until SIGINT/SIGTERM (or ``duration`` s); returns messages per topic."""
     if out and Path(out).exists():  # refused before joining the ROS graph
         raise BagError(f"{out}: exists already; choose a new directory")
-    stop = StopFlag()
-    stop.install()
-    try:
-        with rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO):
-            kwargs: dict[str, Any] = {"out": out, "topics": topics}
-            if namespace:
-                kwargs["namespace"] = namespace
-            node = RecorderNode(**kwargs)
-            executor = SingleThreadedExecutor()
-            executor.add_node(node)
-            try:
-                deadline = None if duration is None else time.monotonic() + duration
-                while not stop.event.is_set():
-                    if deadline is not None and time.monotonic() >= deadline:
-                        break
-                    executor.spin_once(timeout_sec=0.1)
-                # take what has arrived already, then close
-                started = time.monotonic()
-                node._last_message = started
-                while (time.monotonic() - node._last_message < DRAIN_QUIET_S
-                       and time.monotonic() - started < DRAIN_MAX_S):
-                    executor.spin_once(timeout_sec=0.02)
-            finally:
-                node.close()
-                executor.shutdown(timeout_sec=1.0)
-            return dict(node.counts)
-    finally:
-        stop.restore()
+    with StopFlag() as stop, ros_session(args, signal_handler_options=SignalHandlerOptions.NO):
+        kwargs: dict[str, Any] = {"out": out, "topics": topics}
+        if namespace:
+            kwargs["namespace"] = namespace
+        node = RecorderNode(**kwargs)
+        try:
+            return _record(node, stop.event, duration)
+        finally:
+            node.destroy_node()
 
 
 def main(args: list[str] | None = None) -> None:
     """``recorder_node``: parameters ``out`` and ``topics`` (``--ros-args -p out:=DIR``)."""
-    try:
-        record("", None, args=args)
-    except BagError as err:
-        sys.stderr.write(f"recorder_node: error: {err}\n")
-        raise SystemExit(2) from None
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+    with StopFlag() as stop:
+
+        def run(node: RecorderNode) -> int:
+            _record(node, stop.event)
+            return 0
+
+        run_node(NODE_NAME, RecorderNode, args=args, run=run,
+                 signal_handler_options=SignalHandlerOptions.NO)
 
 
 if __name__ == "__main__":

@@ -51,7 +51,9 @@ service responses.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import enum
+import functools
 import queue
 import time
 from collections import deque
@@ -69,7 +71,7 @@ from rclpy.node import Node
 from rclpy.task import Future
 
 from vehicle_roll_sim.errors import ScenarioError, TuningConfigError, TuningError
-from vehicle_roll_sim.nodes.conversions import float_array, scenario_inputs
+from vehicle_roll_sim.nodes.conversions import float_array, scenario_inputs, scenario_request
 from vehicle_roll_sim.physics.params import PARAMETER_NAMES, VehicleParameters
 from vehicle_roll_sim.series import InputSeries
 from vehicle_roll_sim.tuning.design import BenchmarkCase, TuningSetup
@@ -89,44 +91,19 @@ def sim_node_name(namespace: str, node_name: str = "sim_node") -> str:
 def run_request(case: BenchmarkCase) -> RunScenario.Request:
     """The RunScenario request of a test; TuningConfigError when the sim node could not
     reproduce the test's inputs exactly."""
-    inputs = case.inputs
     where = f"{case.name} benchmark" + (f" {case.source}" if case.source else "")
-    if np.any(np.isfinite(inputs.drive_torque)):
-        raise TuningConfigError(
-            f"{where}: its inputs give a drive torque, which ~/run_scenario cannot take "
-            "(the sim node's speed controller follows the target speed)")
-    request = RunScenario.Request()
-    request.time = float_array(inputs.time)
-    request.steering_wheel_angle = float_array(inputs.steering_wheel_angle)
-    request.target_speed = float_array(inputs.target_speed)
-    for wheel in ("fl", "fr"):
-        angle = getattr(inputs, f"road_wheel_angle_{wheel}")
-        given = np.isfinite(angle)
-        if np.all(given):
-            setattr(request, f"road_wheel_angle_{wheel}", float_array(angle))
-        elif np.any(given):
-            raise TuningConfigError(
-                f"{where}: road_wheel_angle_{wheel} is given for some samples only; "
-                "~/run_scenario takes it for every sample or none")
-    for i, wheel in enumerate(("fl", "fr", "rl", "rr")):
-        height = inputs.road_height[:, i]
-        if np.any(height != 0.0):
-            setattr(request, f"road_height_{wheel}", float_array(height))
-    request.output_time = float_array(case.output_time)
+    try:
+        request = scenario_request(case.inputs, case.output_time)
+    except ValueError as err:
+        raise TuningConfigError(f"{where}: {err}") from err
     try:
         sent, _ = scenario_inputs(request)
     except (ValueError, ScenarioError) as err:
         raise TuningConfigError(f"{where}: ~/run_scenario would refuse it: {err}") from err
-    if not _same_inputs(sent, inputs):
+    if not all(np.array_equal(getattr(sent, f.name), getattr(case.inputs, f.name),
+                              equal_nan=True) for f in dataclasses.fields(InputSeries)):
         raise TuningConfigError(f"{where}: ~/run_scenario cannot reproduce its inputs exactly")
     return request
-
-
-def _same_inputs(a: InputSeries, b: InputSeries) -> bool:
-    return all(np.array_equal(getattr(a, name), getattr(b, name), equal_nan=True)
-               for name in ("time", "steering_wheel_angle", "road_wheel_angle_fl",
-                            "road_wheel_angle_fr", "target_speed", "drive_torque",
-                            "road_height"))
 
 
 def reset_request(setup: TuningSetup, params: VehicleParameters, case: BenchmarkCase
@@ -240,7 +217,10 @@ class RosEvaluator:
         sim.deadline = now + (self.call_timeout if timeout is None else timeout)
         future = client.call_async(request)
         sim.future = future
-        future.add_done_callback(lambda f, s=sim: self._events.put((s, f)))
+        future.add_done_callback(functools.partial(self._on_done, sim))
+
+    def _on_done(self, sim: _Sim, future: Future) -> None:
+        self._events.put((sim, future))
 
     def _join(self, sim: _Sim, now: float) -> None:
         """The next call of the join: set dt, then a warm-up reset + run."""
@@ -316,7 +296,10 @@ class RosEvaluator:
         if error is not None:
             self._drop(sim, f"failed a call ({error})", pending, now)
             return
-        response = future.result()
+        response: Any = future.result()
+        if response is None:
+            self._drop(sim, "answered a call with nothing", pending, now)
+            return
         if sim.state == _State.JOINING:
             self._on_join_response(sim, response, now)
             return

@@ -38,17 +38,13 @@ Parameters (read-only once the node runs, except the three timeouts):
 from __future__ import annotations
 
 import math
-import sys
 import threading
 from pathlib import Path
 from typing import Any
 
-import rclpy
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.duration import Duration
-from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -58,6 +54,7 @@ from rclpy.validate_node_name import validate_node_name
 from vehicle_roll_sim.errors import TuningConfigError, TuningError
 from vehicle_roll_sim.nodes import parameters as prm
 from vehicle_roll_sim.nodes.ros_evaluator import RosEvaluator, sim_node_name
+from vehicle_roll_sim.nodes.spin import EXIT_BAD_INPUT, EXIT_FAILED, run_node, spin_executor
 from vehicle_roll_sim.tuning.config import load_tuning_config, search_dirs
 from vehicle_roll_sim.tuning.objectives import OBJECTIVE_KINDS
 from vehicle_roll_sim.tuning.results import write_results
@@ -78,7 +75,6 @@ TIMEOUTS = {  # name: (default, minimum, maximum, description); settable at run 
     "start_grace": (10.0, 0.0, 3600.0, "s the first generation waits, once one sim node has "
                     "joined, for the other named sim nodes to join"),
 }
-EXIT_BAD_INPUT, EXIT_FAILED = 2, 1
 
 
 def resolve_config(value: str) -> Path:
@@ -255,37 +251,21 @@ class TunerNode(Node):
         return 0
 
 
-def _spin(executor: SingleThreadedExecutor) -> None:
+def _run(node: TunerNode) -> int:
+    """Tune in this thread while an executor spins the node in another; the exit code."""
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    spinner = threading.Thread(target=spin_executor, args=(executor,), daemon=True)
+    spinner.start()
     try:
-        executor.spin()
-    except ExternalShutdownException:
-        pass
+        return node.run()
+    finally:
+        executor.shutdown(timeout_sec=5.0)
+        spinner.join(timeout=5.0)
 
 
 def main(args: list[str] | None = None) -> None:
-    code = 0
-    try:
-        with rclpy.init(args=args):
-            try:
-                node = TunerNode()
-            except ParameterException as err:
-                get_logger(NODE_NAME).error(f"tuner_node: {err}")
-                code = EXIT_BAD_INPUT
-            else:
-                executor = SingleThreadedExecutor()
-                executor.add_node(node)
-                spinner = threading.Thread(target=_spin, args=(executor,), daemon=True)
-                spinner.start()
-                try:
-                    code = node.run()
-                finally:
-                    executor.shutdown(timeout_sec=5.0)
-                    spinner.join(timeout=5.0)
-                    node.destroy_node()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    if code:
-        sys.exit(code)
+    run_node(NODE_NAME, TunerNode, args=args, run=_run)
 
 
 if __name__ == "__main__":

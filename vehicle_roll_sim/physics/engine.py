@@ -102,12 +102,31 @@ def coefficients(params: VehicleParameters, model: str) -> np.ndarray:
     return block
 
 
-def initial_state(params: VehicleParameters, model: str, initial_speed: float) -> np.ndarray:
+def initial_state(params: VehicleParameters, model: str, initial_speed: float,
+                  road_height: Sequence[float] | np.ndarray | None = None,
+                  road_rate: Sequence[float] | np.ndarray | None = None) -> np.ndarray:
+    """Equilibrium at ``initial_speed``, resting on the road under the wheels at t = 0.
+
+    ``road_height`` (FL, FR, RL, RR, m; default flat at zero) is absolute, as CarSim's
+    ``Zgnd`` is: a run that starts on a hill 5 m below the origin starts there, the body
+    displaced rigidly onto the plane that best fits the four contact points, moving
+    vertically with the road (``road_rate``, m/s) where it climbs.
+    """
     if not math.isfinite(initial_speed) or not 0.0 <= initial_speed <= 100.0:
         raise ScenarioError(f"initial_speed = {initial_speed!r} m/s is outside [0, 100] m/s")
+    road = None if road_height is None else np.asarray(road_height, dtype=np.float64)
+    rate = None if road_rate is None else np.asarray(road_rate, dtype=np.float64)
     if check_model(model) == kernel.MODEL_14DOF:
-        return model14.initial_state(params, initial_speed)
-    return model4.initial_state(params, initial_speed)
+        return model14.initial_state(params, initial_speed, road, rate)
+    return model4.initial_state(params, initial_speed, road, rate)
+
+
+def _road_start(rows: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """The road height under each wheel at t = 0 and its rate over the first step."""
+    road = rows[0, IN_ROAD_HEIGHT:IN_ROAD_HEIGHT + 4]
+    if rows.shape[0] < 2:
+        return road, np.zeros(4)
+    return road, (rows[1, IN_ROAD_HEIGHT:IN_ROAD_HEIGHT + 4] - road) / dt
 
 
 def step_count(end_time: float, dt: float) -> int:
@@ -232,10 +251,10 @@ def simulate(
     dt = check_dt(default_dt(model) if dt is None else dt)
     out_time = _output_time(inputs, output_time)
     speed = float(inputs.target_speed[0]) if initial_speed is None else float(initial_speed)
-    x = initial_state(params, model, speed)
     n_steps = step_count(float(out_time[-1]), dt)
     rows = sample_inputs(inputs, dt, n_steps, roll_moment_front=roll_moment_front,
                          roll_moment_rear=roll_moment_rear)
+    x = initial_state(params, model, speed, *_road_start(rows, dt))
     out = np.empty((out_time.size, N_CHANNELS))
     status = np.zeros(2, dtype=np.int64)
     started = _time.perf_counter()
@@ -303,9 +322,10 @@ def simulate_batch(
     out_time = _output_time(inputs, output_time)
     speed = float(inputs.target_speed[0]) if initial_speed is None else float(initial_speed)
     kcs = np.stack([coefficients(p, model) for p in params])
-    xs = np.stack([initial_state(p, model, speed) for p in params])
     n_steps = step_count(float(out_time[-1]), dt)
     rows = sample_inputs(inputs, dt, n_steps)
+    road, rate = _road_start(rows, dt)
+    xs = np.stack([initial_state(p, model, speed, road, rate) for p in params])
     names = CHANNEL_NAMES if channels is None else tuple(channels)
     unknown = [n for n in names if n not in CHANNEL_NAMES]
     if unknown:

@@ -17,10 +17,13 @@ from vehicle_roll_sim.physics.layout import (
     CH_LATERAL_SPEED,
     CH_LONGITUDINAL_SPEED,
     CH_SIDESLIP_ANGLE,
+    CH_SLIP_RATIO,
     HEADING,
     HEAVE,
     HEAVE_RATE,
     IN_TARGET_SPEED,
+    K_CORNER_X,
+    K_CORNER_Y,
     K_WHEEL_INERTIA,
     K_WHEEL_RADIUS,
     LATERAL_SPEED,
@@ -73,6 +76,7 @@ def advance(model: int, kc: np.ndarray, x: np.ndarray, inputs: np.ndarray, dt: f
     wheel_torque = np.zeros(4)
     wheel_fx = np.zeros(4)
     wheel_slope = np.zeros(4)
+    wheel_dv = np.zeros(4)
     n_out = out_time.shape[0]
     n_selected = out_channels.shape[0]
     if fresh:
@@ -133,6 +137,28 @@ def advance(model: int, kc: np.ndarray, x: np.ndarray, inputs: np.ndarray, dt: f
             return j  # x is the state of step k and prev_ch still holds step k-1
         for c in range(N_CHANNELS):
             prev_ch[c] = ch[c]
+        if model == MODEL_14DOF:
+            # the change of each wheel's ground speed over the step times d(kappa)/d(v_long)
+            # * v_den (the slip's own dependence on the vehicle's motion, see below)
+            delta_fl, delta_fr = model14.road_wheel_angles(kc, inputs[k])
+            for i in range(4):
+                delta = delta_fl if i == 0 else (delta_fr if i == 1 else 0.0)
+                cd = math.cos(delta)
+                sd = math.sin(delta)
+                xi = kc[K_CORNER_X + i]
+                yi = kc[K_CORNER_Y + i]
+                v_long = (x[LONGITUDINAL_SPEED] - yi * x[YAW_RATE]) * cd + (
+                    x[LATERAL_SPEED] + xi * x[YAW_RATE]) * sd
+                a_long = (acc[LONGITUDINAL_SPEED] - yi * acc[YAW_RATE]) * cd + (
+                    acc[LATERAL_SPEED] + xi * acc[YAW_RATE]) * sd
+                kappa = ch[CH_SLIP_RATIO + i]
+                if v_long >= V_LOW:
+                    gain = -(1.0 + kappa)
+                elif v_long <= -V_LOW:
+                    gain = -(1.0 - kappa)
+                else:
+                    gain = -1.0
+                wheel_dv[i] = gain * dt * a_long
         # semi-implicit Euler: velocities first, positions from the new velocities
         x[LONGITUDINAL_SPEED] += dt * acc[LONGITUDINAL_SPEED]
         x[LATERAL_SPEED] += dt * acc[LATERAL_SPEED]
@@ -144,9 +170,13 @@ def advance(model: int, kc: np.ndarray, x: np.ndarray, inputs: np.ndarray, dt: f
             x[UNSPRUNG_VELOCITY + i] += dt * acc[UNSPRUNG_VELOCITY + i]
             x[UNSPRUNG_POSITION + i] += dt * x[UNSPRUNG_VELOCITY + i]
             if model == MODEL_14DOF:
-                # linearly implicit wheel spin: stable whatever the slip stiffness
+                # linearly implicit wheel spin: stable whatever the slip stiffness. Fx is
+                # linearised in the slip, which moves with the wheel's spin and with the
+                # vehicle's speed: dFx = slope (R d(omega) + gain d(v)) / v_den. Leaving out
+                # the second part would add dt R^2 slope / v_den to the wheel's inertia.
                 omega = x[WHEEL_SPEED + i]
-                new_omega = omega + dt * (wheel_torque[i] - radius * wheel_fx[i]) / (
+                new_omega = omega + dt * (wheel_torque[i] - radius * wheel_fx[i]
+                                          - wheel_slope[i] * wheel_dv[i]) / (
                     inertia + dt * radius * wheel_slope[i])
                 if wheel_torque[i] < 0.0 and omega >= 0.0 and new_omega < 0.0:
                     new_omega = 0.0  # brakes stop a wheel; they do not spin it backwards

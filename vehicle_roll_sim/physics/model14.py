@@ -35,7 +35,10 @@ Model (body frame, REP 103 axes, small roll and pitch angles):
 Integration: semi-implicit (symplectic) Euler at a fixed step: velocities are updated from
 the accelerations at the start of the step and positions from the new velocities. The wheel
 spin uses a linearly implicit update with the tyre's secant slip stiffness, which removes
-the slip-ratio stiffness (time constants of 0.1 ms at low speed) from the step-size limit.
+the slip-ratio stiffness (time constants of 0.1 ms at low speed) from the step-size limit;
+the slip is linearised in both the wheel's spin and the wheel's ground speed (a slip that
+followed the spin alone would act as extra wheel inertia, dt R^2 slope / v, whenever the
+vehicle speeds up or slows down).
 """
 
 from __future__ import annotations
@@ -107,7 +110,9 @@ from vehicle_roll_sim.physics.layout import (
     K_TRACK_FRONT,
     K_TRACK_REAR,
     K_TYRE,
+    K_TYRE_MODEL,
     K_TYRE_STIFFNESS,
+    K_TYRE_TABLE,
     K_UNSPRUNG_MASS,
     K_WHEEL_INERTIA,
     K_WHEEL_RADIUS,
@@ -130,6 +135,7 @@ from vehicle_roll_sim.physics.layout import (
 )
 from vehicle_roll_sim.physics.params import AIR_DENSITY, GRAVITY, VehicleParameters
 from vehicle_roll_sim.physics.tyre import N_TYRE_COEFFICIENTS, tyre_coefficients, tyre_forces
+from vehicle_roll_sim.physics.tyre_table import table_tyre_forces
 
 
 def static_tyre_loads(params: VehicleParameters) -> np.ndarray:
@@ -187,15 +193,55 @@ def coefficients(params: VehicleParameters) -> np.ndarray:
     kc[K_MAX_DRIVE] = p.max_drive_torque
     kc[K_MAX_BRAKE] = p.max_brake_torque
     kc[K_TYRE:K_TYRE + N_TYRE_COEFFICIENTS] = tyre_coefficients(p)
+    if p.tyre_tables is not None:
+        kc[K_TYRE_MODEL] = 1.0
+        kc = np.concatenate([kc, p.tyre_tables.packed()])
     return kc
 
 
-def initial_state(params: VehicleParameters, initial_speed: float) -> np.ndarray:
-    """Equilibrium on a flat road, driving straight at ``initial_speed`` (m/s)."""
+def initial_state(params: VehicleParameters, initial_speed: float,
+                  road_height: np.ndarray | None = None,
+                  road_rate: np.ndarray | None = None) -> np.ndarray:
+    """Equilibrium driving straight at ``initial_speed`` (m/s) on the road under the wheels.
+
+    With ``road_height`` (FL, FR, RL, RR, m) the wheels rest on it (tyres at their static
+    deflection) and the body is displaced rigidly by the heave, roll and pitch of the plane
+    that fits the four contact points best (least squares; a warped road leaves its warp in
+    the springs). ``road_rate`` (m/s, the road's vertical speed under each wheel: a grade
+    climbed at speed) sets the matching vertical velocities. A flat road at zero height gives
+    the zero state.
+    """
     x = np.zeros(N_STATES)
     x[LONGITUDINAL_SPEED] = initial_speed
     x[WHEEL_SPEED:WHEEL_SPEED + 4] = initial_speed / params.wheel_radius
+    a, b = params.cg_to_front_axle, params.cg_to_rear_axle
+    corner_x = np.array([a, a, -b, -b])
+    corner_y = np.array([params.track_front / 2, -params.track_front / 2,
+                         params.track_rear / 2, -params.track_rear / 2])
+    # corner i of the body moves by heave + y_i roll - x_i pitch
+    design = np.column_stack([np.ones(4), corner_y, -corner_x])
+    for road, body, wheels in ((road_height, (HEAVE, ROLL_ANGLE, PITCH_ANGLE),
+                                UNSPRUNG_POSITION),
+                               (road_rate, (HEAVE_RATE, ROLL_RATE, PITCH_RATE),
+                                UNSPRUNG_VELOCITY)):
+        if road is not None and np.any(road != 0.0):
+            fit, *_ = np.linalg.lstsq(design, road, rcond=None)
+            x[list(body)] = fit
+            x[wheels:wheels + 4] = road
     return x
+
+
+@nb.njit(cache=True, inline="always")
+def road_wheel_angles(kc: np.ndarray, u_in: np.ndarray) -> tuple[float, float]:
+    """Front road-wheel angles (FL, FR): given, else the steering wheel over the ratio."""
+    swa = u_in[IN_STEERING_WHEEL_ANGLE]
+    delta_fl = u_in[IN_ROAD_WHEEL_ANGLE_FL]
+    delta_fr = u_in[IN_ROAD_WHEEL_ANGLE_FR]
+    if delta_fl != delta_fl:
+        delta_fl = swa / kc[K_STEERING_RATIO]
+    if delta_fr != delta_fr:
+        delta_fr = swa / kc[K_STEERING_RATIO]
+    return delta_fl, delta_fr
 
 
 @nb.njit(cache=True, inline="always")
@@ -218,14 +264,7 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
     z = x[HEAVE]
     zd = x[HEAVE_RATE]
 
-    # steering: given road-wheel angles, else steering wheel over the ratio
-    swa = u_in[IN_STEERING_WHEEL_ANGLE]
-    delta_fl = u_in[IN_ROAD_WHEEL_ANGLE_FL]
-    delta_fr = u_in[IN_ROAD_WHEEL_ANGLE_FR]
-    if delta_fl != delta_fl:
-        delta_fl = swa / kc[K_STEERING_RATIO]
-    if delta_fr != delta_fr:
-        delta_fr = swa / kc[K_STEERING_RATIO]
+    delta_fl, delta_fr = road_wheel_angles(kc, u_in)
 
     # total wheel torque: given, or from the speed controller
     torque = u_in[IN_DRIVE_TORQUE]
@@ -249,6 +288,7 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
     fy_front = 0.0
     fy_rear = 0.0
     in_contact = 0
+    table_tyres = kc[K_TYRE_MODEL] > 0.5
     for i in range(4):
         xi = kc[K_CORNER_X + i]
         yi = kc[K_CORNER_Y + i]
@@ -283,7 +323,10 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         omega = x[WHEEL_SPEED + i]
         kappa = (omega * radius - v_long) / v_den
         alpha = -math.atan(v_lat / v_den)
-        fx, fy, slope = tyre_forces(kc, K_TYRE, fz, kappa, alpha)
+        if table_tyres:
+            fx, fy, slope = table_tyre_forces(kc, K_TYRE_TABLE, i, fz, kappa, alpha)
+        else:
+            fx, fy, slope = tyre_forces(kc, K_TYRE, fz, kappa, alpha)
         fx_b = fx * cd - fy * sd
         fy_b = fx * sd + fy * cd
         sum_fx += fx_b

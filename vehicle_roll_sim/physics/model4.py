@@ -63,6 +63,7 @@ from vehicle_roll_sim.physics.layout import (
 from vehicle_roll_sim.physics.model14 import static_tyre_loads, write_body_channels
 from vehicle_roll_sim.physics.params import GRAVITY, VehicleParameters
 from vehicle_roll_sim.physics.tyre import cornering_stiffness, tyre_coefficients
+from vehicle_roll_sim.physics.tyre_table import cornering_stiffness_from_tables
 
 # --- compiled coefficient block ------------------------------------------------------------
 K4_SPRUNG_MASS = 0
@@ -95,8 +96,12 @@ N_COEFFICIENTS_4DOF = 25
 
 def axle_cornering_stiffness(params: VehicleParameters) -> tuple[float, float]:
     """C_f, C_r: cornering stiffness of each axle (two tyres) at static load, N/rad."""
-    tc = np.array(tyre_coefficients(params))
     loads = static_tyre_loads(params)
+    if params.tyre_tables is not None:
+        c = [cornering_stiffness_from_tables(params.tyre_tables, i, float(loads[i]))
+             for i in range(4)]
+        return c[0] + c[1], c[2] + c[3]
+    tc = np.array(tyre_coefficients(params))
     return (2.0 * cornering_stiffness(tc, 0, float(loads[0])),
             2.0 * cornering_stiffness(tc, 0, float(loads[2])))
 
@@ -139,9 +144,24 @@ def coefficients(params: VehicleParameters) -> np.ndarray:
     return kc
 
 
-def initial_state(params: VehicleParameters, initial_speed: float) -> np.ndarray:
+def initial_state(params: VehicleParameters, initial_speed: float,
+                  road_height: np.ndarray | None = None,
+                  road_rate: np.ndarray | None = None) -> np.ndarray:
+    """Equilibrium at ``initial_speed`` on the road under the wheels (FL, FR, RL, RR, m):
+    each lumped side rests on the mean of its two road heights, the body on the line
+    through both sides (see :func:`vehicle_roll_sim.physics.model14.initial_state`)."""
     x = np.zeros(N_STATES)
     x[LONGITUDINAL_SPEED] = initial_speed
+    half_track = 0.25 * (params.track_front + params.track_rear)
+    for road, body, wheels in ((road_height, (HEAVE, ROLL_ANGLE), UNSPRUNG_POSITION),
+                               (road_rate, (HEAVE_RATE, ROLL_RATE), UNSPRUNG_VELOCITY)):
+        if road is not None and np.any(road != 0.0):
+            left = 0.5 * (road[0] + road[2])
+            right = 0.5 * (road[1] + road[3])
+            x[body[0]] = 0.5 * (left + right)
+            x[body[1]] = (left - right) / (2.0 * half_track)
+            x[wheels] = left
+            x[wheels + 1] = right
     return x
 
 

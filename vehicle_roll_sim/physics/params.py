@@ -16,15 +16,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
-import numpy as np
-import yaml
-
 from vehicle_roll_sim.errors import ParameterError
+from vehicle_roll_sim.physics.tyre_table import TyreTables
 
 GRAVITY = 9.81  # m/s^2
 AIR_DENSITY = 1.206  # kg/m^3, ISO standard atmosphere at 20 degC
@@ -200,6 +197,10 @@ class VehicleParameters:
     roll_gravity_4dof: float = _p(0.0, "1", "1 adds the gravity term m g h phi to the "
                                   "4-DOF roll equation (eq 7/15 omit it; PAPER-NOTES)",
                                   0.0, 1.0, source="PAPER-NOTES decision")
+    # --- table tyre (not a scalar parameter: no spec, not tunable) ------------------------
+    #: CarSim force carpets per wheel; None runs the Magic Formula (the ``tyre_*`` scalars).
+    #: With tables the Magic Formula parameters are unused.
+    tyre_tables: TyreTables | None = field(default=None)
 
     def __post_init__(self) -> None:
         for spec in PARAMETER_SPECS.values():
@@ -237,29 +238,19 @@ class VehicleParameters:
     def replace(self, **changes: float) -> VehicleParameters:
         """A copy with some parameters changed (validated); unknown names are refused."""
         check_names(changes)
-        return dataclasses.replace(self, **changes)
+        return dataclasses.replace(self, **changes)  # type: ignore[arg-type]
+
+    def with_tyre_tables(self, tables: TyreTables | None) -> VehicleParameters:
+        """A copy that runs the given table tyres (None: the Magic Formula)."""
+        return dataclasses.replace(self, tyre_tables=tables)
+
+    @property
+    def tyre_model(self) -> str:
+        """``table`` (CarSim force carpets) or ``magic_formula``."""
+        return "magic_formula" if self.tyre_tables is None else "table"
 
     def as_dict(self) -> dict[str, float]:
         return {name: float(getattr(self, name)) for name in PARAMETER_SPECS}
-
-    def as_array(self) -> np.ndarray:
-        """Values in :data:`PARAMETER_NAMES` order (the compiled models' layout)."""
-        return np.array([getattr(self, name) for name in PARAMETER_NAMES], dtype=np.float64)
-
-    @classmethod
-    def from_mapping(cls, values: Mapping[str, Any], *, source: str = "") -> VehicleParameters:
-        """Parameters from a name -> value mapping; unnamed ones keep their defaults."""
-        check_names(values, source=source)
-        converted: dict[str, float] = {}
-        for name, value in values.items():
-            try:
-                converted[name] = float(value)
-            except (TypeError, ValueError) as err:
-                where = f" in {source}" if source else ""
-                raise ParameterError(
-                    f"parameter '{name}'{where}: {value!r} is not a number"
-                ) from err
-        return cls(**converted)
 
 
 def _check_value(spec: ParameterSpec, value: float) -> None:
@@ -276,6 +267,8 @@ def _build_specs() -> dict[str, ParameterSpec]:
     specs: dict[str, ParameterSpec] = {}
     for f in dataclasses.fields(VehicleParameters):
         meta = f.metadata
+        if "unit" not in meta:  # the tyre tables: data, not a scalar parameter
+            continue
         specs[f.name] = ParameterSpec(
             name=f.name,
             unit=meta["unit"],
@@ -290,7 +283,6 @@ def _build_specs() -> dict[str, ParameterSpec]:
 
 PARAMETER_SPECS: dict[str, ParameterSpec] = _build_specs()
 PARAMETER_NAMES: tuple[str, ...] = tuple(PARAMETER_SPECS)
-PARAMETER_INDEX: dict[str, int] = {name: i for i, name in enumerate(PARAMETER_NAMES)}
 
 #: The paper's eleven design variables (Section 4), in the order of Table 1.
 PAPER_DESIGN_VARIABLES: tuple[str, ...] = (
@@ -320,83 +312,3 @@ def check_names(names: Iterable[str], *, source: str = "") -> None:
             close = [n for n in PARAMETER_NAMES if n.split("_")[0] == str(name).split("_")[0]]
             hint = f"; similar: {', '.join(close[:6])}" if close else ""
             raise ParameterError(f"unknown vehicle parameter '{name}'{where}{hint}")
-
-
-def parameter_range(name: str) -> tuple[float, float]:
-    check_names([name])
-    spec = PARAMETER_SPECS[name]
-    return spec.minimum, spec.maximum
-
-
-# --- files ----------------------------------------------------------------------------------
-
-#: Key of the parameter files this package writes: sim_node in any namespace (rcl's
-#: wildcard syntax), so ``--params-file`` also applies to /sim0/sim_node and the like.
-SIM_NODE_KEY = "/**/sim_node"
-
-#: Keys of a sim_node parameter file that are node settings, not vehicle parameters.
-NODE_SETTINGS: frozenset[str] = frozenset(
-    {"model", "dt", "publish_rate", "mode", "publish_clock", "frame_id", "use_sim_time",
-     "initial_speed"}
-)
-
-
-def read_parameter_mapping(path: Path | str) -> dict[str, Any]:
-    """The ``ros__parameters`` mapping of a ROS parameter file, or a flat mapping.
-
-    Accepts ``{node_name: {ros__parameters: {...}}}`` (any node name, ``/**`` included) or
-    a plain ``{name: value}`` mapping.
-    """
-    path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as err:
-        raise ParameterError(f"cannot read vehicle file {path}: {err.strerror}") from err
-    except yaml.YAMLError as err:
-        raise ParameterError(f"vehicle file {path} is not valid YAML: {err}") from err
-    if not isinstance(data, dict):
-        raise ParameterError(f"vehicle file {path}: expected a mapping at the top level")
-    for value in data.values():
-        if isinstance(value, dict) and "ros__parameters" in value:
-            params = value["ros__parameters"]
-            if not isinstance(params, dict):
-                raise ParameterError(f"vehicle file {path}: ros__parameters is not a mapping")
-            return dict(params)
-    return dict(data)
-
-
-def load_vehicle_file(
-    path: Path | str, *, base: VehicleParameters | None = None
-) -> VehicleParameters:
-    """Vehicle parameters from a YAML file (see :func:`read_parameter_mapping`).
-
-    Node settings such as ``model`` or ``dt`` are ignored; unknown names are refused.
-    """
-    mapping = read_parameter_mapping(path)
-    values = {k: v for k, v in mapping.items() if k not in NODE_SETTINGS}
-    base = base or VehicleParameters()
-    check_names(values, source=str(path))
-    try:
-        return base.replace(**{k: float(v) for k, v in values.items()})
-    except (TypeError, ValueError) as err:
-        raise ParameterError(f"vehicle file {path}: {err}") from err
-    except ParameterError as err:
-        raise ParameterError(f"vehicle file {path}: {err}") from err
-
-
-def write_parameter_file(
-    path: Path | str,
-    params: VehicleParameters,
-    *,
-    node_name: str = SIM_NODE_KEY,
-    settings: Mapping[str, Any] | None = None,
-    header: str = "",
-) -> Path:
-    """Write a sim_node parameter file with every vehicle parameter (and node settings)."""
-    path = Path(path)
-    body: dict[str, Any] = dict(settings or {})
-    body.update(params.as_dict())
-    text = yaml.safe_dump({node_name: {"ros__parameters": body}}, sort_keys=False)
-    lines = [f"# {line}" for line in header.splitlines()] if header else []
-    path.write_text("\n".join([*lines, text]) if lines else text)
-    return path

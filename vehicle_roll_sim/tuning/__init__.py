@@ -11,7 +11,8 @@ The pieces, and what the ROS tuner node reuses:
 * :func:`run_tuning` (runner.py): NSGA-II with :class:`NsgaSettings` (Table 2 defaults),
   checkpoint/resume, hypervolume history; returns a :class:`TuningRun`.
 * :func:`write_results` (results.py): the result directory; :func:`load_tuning_config`
-  (config.py): YAML configs; :func:`paper_scale_benchmark` (bench.py).
+  (config.py): YAML configs. (The paper-scale timing run is a benchmark:
+  :mod:`vehicle_roll_sim.bench.tuning`.)
 """
 
 from __future__ import annotations
@@ -20,7 +21,6 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from vehicle_roll_sim.tuning.bench import paper_scale_benchmark
     from vehicle_roll_sim.tuning.config import TuningConfig, load_tuning_config
     from vehicle_roll_sim.tuning.design import BenchmarkCase, DesignVariable, TuningSetup
     from vehicle_roll_sim.tuning.evaluators import Evaluator, InProcessEvaluator
@@ -37,9 +37,9 @@ if TYPE_CHECKING:
 # Imported on first use, so that importing one submodule (e.g. the objectives for the CLI's
 # --help) does not load pymoo and matplotlib.
 _HOMES: dict[str, str] = {
-    "paper_scale_benchmark": "bench", "TuningConfig": "config",
-    "load_tuning_config": "config", "BenchmarkCase": "design", "DesignVariable": "design",
-    "TuningSetup": "design", "Evaluator": "evaluators", "InProcessEvaluator": "evaluators",
+    "TuningConfig": "config", "load_tuning_config": "config", "BenchmarkCase": "design",
+    "DesignVariable": "design", "TuningSetup": "design", "Evaluator": "evaluators",
+    "InProcessEvaluator": "evaluators",
     "DIVERGED_OBJECTIVE": "objectives", "ObjectiveSettings": "objectives",
     "write_results": "results", "GenerationRecord": "runner", "NsgaSettings": "runner",
     "TuningRun": "runner", "run_tuning": "runner", "compromise_index": "selection",
@@ -68,7 +68,6 @@ __all__ = [
     "compromise_index",
     "load_tuning_config",
     "non_dominated_mask",
-    "paper_scale_benchmark",
     "run_tuning",
     "write_results",
 ]

@@ -65,7 +65,7 @@ from vehicle_roll_sim.errors import (
 )
 from vehicle_roll_sim.paths import source_root
 from vehicle_roll_sim.physics.engine import MODELS
-from vehicle_roll_sim.physics.params import VehicleParameters, load_vehicle_file
+from vehicle_roll_sim.physics.params import VehicleParameters
 from vehicle_roll_sim.physics.scenarios import SCENARIOS
 from vehicle_roll_sim.tuning.design import (
     TEST_NAMES,
@@ -75,6 +75,7 @@ from vehicle_roll_sim.tuning.design import (
 )
 from vehicle_roll_sim.tuning.objectives import OBJECTIVE_KINDS, ObjectiveSettings
 from vehicle_roll_sim.tuning.runner import NsgaSettings
+from vehicle_roll_sim.vehicle_file import load_vehicle_file
 
 PACKAGE_NAME = "vehicle_roll_sim"
 TOP_KEYS = frozenset({"model", "dt", "vehicle", "objective", "benchmarks", "variables",

@@ -24,9 +24,10 @@ import numpy as np
 
 from vehicle_roll_sim.errors import SimulationDiverged
 from vehicle_roll_sim.physics.engine import simulate
-from vehicle_roll_sim.physics.params import VehicleParameters, write_parameter_file
+from vehicle_roll_sim.physics.params import VehicleParameters
 from vehicle_roll_sim.tuning.design import BenchmarkCase, TuningSetup
 from vehicle_roll_sim.tuning.runner import GenerationRecord, TuningRun
+from vehicle_roll_sim.vehicle_file import write_vehicle_file
 
 PARETO_NAME = "pareto.csv"
 SELECTED_NAME = "selected.yaml"
@@ -190,9 +191,9 @@ def write_results(
         f"{run.generations} generations, {run.evaluations} designs evaluated",
         "tuned: " + ", ".join(run.setup.names),
     ])
-    write_parameter_file(out / SELECTED_NAME, run.setup.parameters(run.selected_design),
-                         settings={"model": run.setup.model, "dt": run.setup.dt},
-                         header=header)
+    selected = run.setup.parameters(run.selected_design).as_dict()
+    write_vehicle_file(out / SELECTED_NAME, selected,
+                       settings={"model": run.setup.model, "dt": run.setup.dt}, header=header)
     result = summary(run, out_dir=out, benchmark_sources=benchmark_sources,
                      config_source=config_source)
     if plots:

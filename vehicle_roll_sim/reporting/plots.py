@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -45,12 +44,3 @@ def plot_roll(
     plt.close(fig)
     return path
 
-
-def peak(time: np.ndarray, values: np.ndarray) -> tuple[float, float]:
-    """(time, value) of the largest magnitude."""
-    index = int(np.argmax(np.abs(values)))
-    return float(time[index]), float(values[index])
-
-
-def rms(values: np.ndarray) -> float:
-    return math.sqrt(float(np.mean(np.square(values))))

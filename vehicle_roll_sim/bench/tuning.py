@@ -1,4 +1,4 @@
-"""Performance benchmark of the tuner: the paper-scale run, in process."""
+"""Benchmark of the tuner in process (``vrs bench``): the paper-scale NSGA-II run."""
 
 from __future__ import annotations
 
@@ -43,3 +43,9 @@ def paper_scale_benchmark(*, workers: int | None = None, generations: int | None
         "simulations_per_s": round(evaluator.simulations / elapsed, 1),
         "hypervolume": run.hypervolume,
     }
+
+
+def bench_paper_scale_tuning(*, generations: int | None = None) -> dict[str, Any]:
+    """``vrs bench``'s ``paper_scale_tuning``: :func:`paper_scale_benchmark` with its
+    defaults (``generations`` overrides the 500, for a short run)."""
+    return paper_scale_benchmark(generations=generations)

@@ -35,8 +35,9 @@ import numpy as np
 from vehicle_roll_sim.errors import SimulationDiverged, VrsInputError
 from vehicle_roll_sim.paths import shared_carsim_dir
 from vehicle_roll_sim.physics.engine import SimulationResult, simulate
-from vehicle_roll_sim.physics.params import PARAMETER_SPECS, VehicleParameters, load_vehicle_file
+from vehicle_roll_sim.physics.params import PARAMETER_SPECS, VehicleParameters
 from vehicle_roll_sim.physics.scenarios import SCENARIOS, make_scenario
+from vehicle_roll_sim.vehicle_file import load_vehicle_file
 
 
 class ReportError(VrsInputError):
@@ -267,7 +268,7 @@ def _overlay_section(out: Path, setup: Any, summary: dict[str, Any]
 
 def _models_section(out: Path, setup: Any, summary: dict[str, Any]
                     ) -> tuple[Section, dict[str, Any]]:
-    from vehicle_roll_sim.plots import plot_roll
+    from vehicle_roll_sim.reporting.plots import plot_roll
 
     params = setup.base.replace(**{k: float(v) for k, v in summary["selected"].items()})
     numbers: dict[str, Any] = {}
@@ -371,7 +372,7 @@ def find_carsim_runs() -> list[Path]:
 def _carsim_section(out: Path, runs: Sequence[Path], carsim_results: Path | None
                     ) -> tuple[Section, dict[str, Any]]:
     from vehicle_roll_sim.carsim import import_carsim
-    from vehicle_roll_sim.plots import plot_roll
+    from vehicle_roll_sim.reporting.plots import plot_roll
 
     how = ("<p>To add a CarSim run, export it from CarSim (the run's LastRun.csv, or its "
            ".vs + .vsb pair, and its *_echo.par) and call <code>vrs report --results DIR "

@@ -1,0 +1,126 @@
+"""Pitch of the 14-DOF model: dive and squat signs, the steady pitch angle per longitudinal
+acceleration and the pitch natural frequency, against references derived here from the
+spring rates, the tyre stiffness, the CG height and the pitch inertia.
+
+The model's pitch equation (model14.py): ``I_yy theta'' = -sum x_i F_s,i - m_s h_cg a_x
++ m_s g h_cg sin(theta)``, theta > 0 nose down (layout.PITCH_ANGLE), corner i at x_i moving by
+``z - x_i theta``; no anti-dive or anti-squat geometry (README "Limits").
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from vehicle_roll_sim.physics.engine import simulate
+from vehicle_roll_sim.physics.params import GRAVITY, VehicleParameters
+from vehicle_roll_sim.series import InputSeries
+
+PARAMS = VehicleParameters()
+
+
+def steady_pitch_gradient(p: VehicleParameters) -> float:
+    """theta / a_x in the steady state, rad per m/s^2.
+
+    Each corner's spring k_i is in series with its tyre (the unsprung mass is in
+    equilibrium): k'_i = k_i k_t / (k_i + k_t). With heave free (sum of spring forces zero),
+    a pitch theta deflects the front by a theta - z and the rear by -b theta - z, which gives
+    the pitch stiffness K_theta = 2 k'_f a^2 + 2 k'_r b^2 - 2 (k'_f a - k'_r b)^2 / (k'_f + k'_r)
+    (k' L^2 for equal springs). The moment balance m_s h_cg a_x + (K_theta - m_s g h_cg) theta
+    = 0 gives theta / a_x = -m_s h_cg / (K_theta - m_s g h_cg).
+    """
+    k_t = p.tyre_vertical_stiffness
+    k_f = p.spring_stiffness_fl * k_t / (p.spring_stiffness_fl + k_t)
+    k_r = p.spring_stiffness_rl * k_t / (p.spring_stiffness_rl + k_t)
+    a, b = p.cg_to_front_axle, p.cg_to_rear_axle
+    k_theta = 2 * k_f * a**2 + 2 * k_r * b**2 - 2 * (k_f * a - k_r * b) ** 2 / (k_f + k_r)
+    return -p.sprung_mass * p.cg_height / (k_theta - p.sprung_mass * GRAVITY * p.cg_height)
+
+
+@pytest.mark.parametrize("torque", [-1500.0, 1500.0])
+def test_steady_pitch_per_longitudinal_acceleration(torque: float) -> None:
+    """A constant brake (< 0) or drive torque, below the tyres' limit: the body dives (nose
+    down, theta > 0, front springs compressed) under braking and squats under drive, by
+    theta = gradient x a_x, and the front tyres carry m_s h_cg (g theta - a_x) / L more.
+
+    Drag is off so that a_x stays constant (rolling resistance is constant: the total load
+    is). The pitch mode is damped (zeta ~ 0.15, decay time 0.7 s), and the torque ramps up
+    over 1 s; after 3 s at constant torque the transient is below 1e-4 of the steady value
+    (measured 2e-6, with 1e-5 from sin(theta) ~ theta at theta ~ 0.01 rad), so 1e-4 would
+    catch a wrong stiffness, height or inertia term."""
+    p = PARAMS.replace(drag_area=0.0)
+    dt = 2e-3
+    t = np.arange(0.0, 4.0 + dt / 2, dt)
+    inputs = InputSeries.build(t, target_speed=25.0,
+                               drive_torque=torque * np.clip(t / 1.0, 0.0, 1.0))
+    result = simulate(p, inputs)
+    late = t > 3.5
+    speed = result.channel("longitudinal_speed")
+    a_x = np.gradient(speed, dt)[late]
+    pitch = result.channel("pitch_angle")[late]
+    assert np.ptp(a_x) < 1e-6 * abs(np.mean(a_x))  # constant deceleration
+    assert np.sign(np.mean(a_x)) == np.sign(torque)
+    np.testing.assert_allclose(pitch / a_x, steady_pitch_gradient(p), rtol=1e-4)
+    # sign convention of layout.PITCH_ANGLE: > 0 nose down, i.e. under braking
+    assert (np.mean(pitch) > 0.0) == (torque < 0.0)
+    front_deflection = result.wheel("suspension_deflection")[late, 0]
+    assert (np.mean(front_deflection) > 0.0) == (torque < 0.0)  # compressed under braking
+    fz = result.wheel("normal_force")[late]
+    sprung_weight = p.sprung_mass * GRAVITY
+    static_front = sprung_weight * p.cg_to_rear_axle / p.wheelbase / 2 + (
+        p.unsprung_mass_front * GRAVITY)
+    transfer = p.sprung_mass * p.cg_height * (GRAVITY * pitch - a_x) / p.wheelbase
+    np.testing.assert_allclose(fz[:, 0] + fz[:, 1] - 2 * static_front, transfer, rtol=1e-4)
+    np.testing.assert_allclose(fz.sum(axis=1), fz.sum(axis=1)[0], rtol=1e-9)
+
+
+def _crossing_period(signal: np.ndarray, dt: float) -> float:
+    """Mean period from the zero crossings (linearly interpolated) of a zero-mean signal."""
+    signal = signal - np.mean(signal)
+    i = np.nonzero(np.diff(np.signbit(signal)))[0]
+    assert i.size >= 6, "no oscillation to measure"
+    crossings = (i + signal[i] / (signal[i] - signal[i + 1])) * dt
+    return float(2.0 * (crossings[-1] - crossings[0]) / (crossings.size - 1))
+
+
+def test_pitch_natural_frequency() -> None:
+    """A vehicle symmetric fore and aft (a = b, equal springs and unsprung masses), lightly
+    damped, at rest: the front road steps up and the rear road down, which excites pitch and
+    the antisymmetric wheel hop only (heave and roll stay zero by symmetry). The reference is
+    the 2-DOF eigenvalue problem of theta and the front wheel z_f (rear = -z_f):
+    I_yy theta'' = -4 a k (z_f + a theta) + m_s g h_cg theta,
+    m_u z_f'' = -k (z_f + a theta) - k_t z_f.
+    The semi-implicit Euler step changes a 1.5 Hz frequency by (omega dt)^2 / 24 ~ 4e-6 at
+    2 ms, the light damping (zeta < 1e-3) by less; the interpolated zero crossings measure
+    the period to about 1e-4 (measured deviation 3e-5), hence rel=5e-4."""
+    a = PARAMS.wheelbase / 2
+    p = PARAMS.replace(cg_to_front_axle=a, unsprung_mass_rear=PARAMS.unsprung_mass_front,
+                       damping_fl=10.0, damping_fr=10.0, damping_rl=10.0, damping_rr=10.0,
+                       roll_damping=0.0)
+    dt = 1e-3
+    t = np.arange(0.0, 6.0, dt)
+    step = np.where(t > 0.05, 0.01, 0.0)
+    road = np.column_stack([step, step, -step, -step])
+    result = simulate(p, InputSeries.build(t, road_height=road, target_speed=0.0,
+                                           drive_torque=0.0))
+    after = t > 0.2
+    pitch = result.channel("pitch_angle")[after]
+    assert np.max(np.abs(result.channel("heave"))) < 1e-12
+    assert np.max(np.abs(result.roll_angle)) < 1e-12
+    k, k_t, m_u = p.spring_stiffness_fl, p.tyre_vertical_stiffness, p.unsprung_mass_front
+    m_s, h, inertia = p.sprung_mass, p.cg_height, p.pitch_inertia
+    stiffness = np.array([[4 * a * a * k - m_s * GRAVITY * h, 4 * a * k],
+                          [a * k, k + k_t]])
+    omega2 = np.sort(np.linalg.eigvals(np.diag([1 / inertia, 1 / m_u]) @ stiffness).real)
+    f_pitch = math.sqrt(omega2[0]) / (2 * math.pi)
+    # remove the wheel-hop ripple (12 Hz) with a moving average over one of its periods
+    window = int(round(1.0 / (math.sqrt(omega2[1]) / (2 * math.pi)) / dt))
+    smooth = np.convolve(pitch - np.mean(pitch), np.ones(window) / window, "valid")
+    assert 1.0 / _crossing_period(smooth, dt) == pytest.approx(f_pitch, rel=5e-4)
+    # the quasi-static estimate (springs in series with the tyres) is within 2 %
+    k_series = k * k_t / (k + k_t)
+    quasi_static = math.sqrt((4 * a * a * k_series - m_s * GRAVITY * h) / inertia) / (2 * math.pi)
+    assert f_pitch == pytest.approx(quasi_static, rel=0.02)
+    assert 0.8 < f_pitch < 2.5  # a passenger car's pitch frequency

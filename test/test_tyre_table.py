@@ -1,0 +1,142 @@
+"""The table tyre against the Magic Formula it can tabulate, and its CarSim table rules."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from vehicle_roll_sim.errors import ParameterError
+from vehicle_roll_sim.physics.engine import simulate
+from vehicle_roll_sim.physics.model4 import axle_cornering_stiffness
+from vehicle_roll_sim.physics.params import VehicleParameters
+from vehicle_roll_sim.physics.scenarios import make_scenario
+from vehicle_roll_sim.physics.tyre import tyre_coefficients, tyre_forces
+from vehicle_roll_sim.physics.tyre_table import (
+    TyreCarpet,
+    TyreTables,
+    table_tyre_forces,
+)
+
+PARAMS = VehicleParameters()
+LOADS = np.arange(500.0, 8001.0, 500.0)
+
+
+def _mf(fz: float, kappa: float, alpha: float, params: VehicleParameters = PARAMS
+        ) -> tuple[float, float]:
+    tc = np.array(tyre_coefficients(params))
+    fx, fy, _ = tyre_forces(tc, 0, fz, kappa, alpha)
+    return fx, fy
+
+
+def mf_tables(params: VehicleParameters = PARAMS, *, n_alpha: int = 161, n_kappa: int = 201,
+              alpha_max_deg: float = 20.0, kappa_max: float = 1.0) -> TyreTables:
+    """The package's Magic Formula tabulated as CarSim would hold it (slips >= 0 only, with
+    the zero row, loads without the zero column)."""
+    alpha = np.radians(np.linspace(0.0, alpha_max_deg, n_alpha))
+    kappa = np.linspace(0.0, kappa_max, n_kappa)
+    fy = np.array([[_mf(fz, 0.0, a, params)[1] for fz in LOADS] for a in alpha])
+    fx = np.array([[_mf(fz, k, 0.0, params)[0] for fz in LOADS] for k in kappa])
+    lateral = TyreCarpet.from_arrays(alpha, LOADS, fy)
+    longitudinal = TyreCarpet.from_arrays(kappa, LOADS, fx)
+    return TyreTables((lateral,) * 4, (longitudinal,) * 4)
+
+
+TABLES = mf_tables()
+PACKED = TABLES.packed()
+
+
+@pytest.mark.parametrize("fz", [1500.0, 3000.0, 4321.0, 7500.0])
+@pytest.mark.parametrize("alpha_deg", [-12.0, -3.0, -0.4, 0.4, 2.0, 6.0, 15.0])
+def test_pure_lateral_reproduces_the_tabulated_magic_formula(fz: float, alpha_deg: float
+                                                             ) -> None:
+    alpha = math.radians(alpha_deg)
+    _, fy_table, _ = table_tyre_forces(PACKED, 0, 0, fz, 0.0, alpha)
+    _, fy_mf = _mf(fz, 0.0, alpha)
+    # bilinear interpolation error of a 0.125 deg x 500 N grid on a smooth curve: the
+    # load law is curved in Fz (sin(2 atan q)), which costs up to ~0.2 % between columns
+    assert fy_table == pytest.approx(fy_mf, rel=3e-3, abs=2.0)
+
+
+@pytest.mark.parametrize("fz", [2500.0, 6000.0])
+@pytest.mark.parametrize("kappa", [-0.6, -0.05, 0.01, 0.1, 0.8])
+def test_pure_longitudinal_is_odd_and_matches(fz: float, kappa: float) -> None:
+    fx_table, _, _ = table_tyre_forces(PACKED, 0, 2, fz, kappa, 0.0)
+    fx_mf, _ = _mf(fz, kappa, 0.0)
+    assert fx_table == pytest.approx(fx_mf, rel=3e-3, abs=2.0)
+
+
+#: With E = 0 the Magic Formula's peak slip tan(pi / 2C) / B is exact, so its similarity
+#: method and the table's (which finds the peak on the grid) normalise by the same slips.
+FLAT_PEAK = PARAMS.replace(tyre_lateral_curvature=0.0, tyre_longitudinal_curvature=0.0)
+FLAT_PACKED = mf_tables(FLAT_PEAK, n_alpha=321, n_kappa=401).packed()
+
+
+@pytest.mark.parametrize(("kappa", "alpha_deg"), [(0.05, 3.0), (-0.1, 6.0), (0.3, -2.0),
+                                                  (-0.02, -9.0)])
+def test_combined_slip_follows_the_similarity_method(kappa: float, alpha_deg: float) -> None:
+    fz = 4000.0
+    alpha = math.radians(alpha_deg)
+    fx_t, fy_t, _ = table_tyre_forces(FLAT_PACKED, 0, 1, fz, kappa, alpha)
+    fx_m, fy_m = _mf(fz, kappa, alpha, FLAT_PEAK)
+    peak = FLAT_PEAK.tyre_friction * fz  # at the nominal load
+    assert math.hypot(fx_t, fy_t) <= 1.001 * peak
+    # the grid's peak slip (0.0625 deg, 0.0025) is within half a cell of the exact one:
+    # 1 % of the peak force
+    assert fx_t == pytest.approx(fx_m, abs=0.01 * peak)
+    assert fy_t == pytest.approx(fy_m, abs=0.01 * peak)
+
+
+def test_road_friction_scales_the_peak_not_the_stiffness() -> None:
+    low = TyreTables(TABLES.lateral, TABLES.longitudinal, friction_ratio_y=(0.5,) * 4,
+                     friction_ratio_x=(0.5,) * 4)
+    packed_low = low.packed()
+    fz = 4000.0
+    small = math.radians(0.2)
+    _, fy_full, _ = table_tyre_forces(PACKED, 0, 0, fz, 0.0, small)
+    _, fy_half, _ = table_tyre_forces(packed_low, 0, 0, fz, 0.0, small)
+    assert fy_half == pytest.approx(fy_full, rel=0.01)
+    peak_full = max(table_tyre_forces(PACKED, 0, 0, fz, 0.0, math.radians(a))[1]
+                    for a in np.linspace(0.5, 20.0, 80))
+    peak_half = max(table_tyre_forces(packed_low, 0, 0, fz, 0.0, math.radians(a))[1]
+                    for a in np.linspace(0.5, 20.0, 80))
+    assert peak_half == pytest.approx(0.5 * peak_full, rel=0.01)
+
+
+def test_zero_load_column_and_extrapolation() -> None:
+    alpha = math.radians(4.0)
+    _, fy_half_first, _ = table_tyre_forces(PACKED, 0, 0, 250.0, 0.0, alpha)
+    _, fy_first, _ = table_tyre_forces(PACKED, 0, 0, 500.0, 0.0, alpha)
+    assert fy_half_first == pytest.approx(0.5 * fy_first)  # linear to the hidden zero column
+    assert table_tyre_forces(PACKED, 0, 0, 0.0, 0.1, alpha) == (0.0, 0.0, 0.0)
+    _, fy_7, _ = table_tyre_forces(PACKED, 0, 0, 7500.0, 0.0, alpha)
+    _, fy_8, _ = table_tyre_forces(PACKED, 0, 0, 8000.0, 0.0, alpha)
+    _, fy_9, _ = table_tyre_forces(PACKED, 0, 0, 8500.0, 0.0, alpha)
+    assert fy_9 == pytest.approx(2.0 * fy_8 - fy_7)
+
+
+def test_table_vehicle_drives_like_the_magic_formula_vehicle() -> None:
+    """The whole 14-DOF model: a vehicle on its own tabulated tyres rolls as on the MF."""
+    table_vehicle = PARAMS.with_tyre_tables(TABLES)
+    assert table_vehicle.tyre_model == "table"
+    inputs = make_scenario("dlc", PARAMS, speed_kmh=70.0)
+    ref = simulate(PARAMS, inputs, model="14dof")
+    tab = simulate(table_vehicle, inputs, model="14dof")
+    peak = float(np.max(np.abs(ref.roll_angle)))
+    rms = float(np.sqrt(np.mean((tab.roll_angle - ref.roll_angle) ** 2)))
+    assert rms < 0.01 * peak
+    c_mf = axle_cornering_stiffness(PARAMS)
+    c_tab = axle_cornering_stiffness(table_vehicle)
+    assert c_tab == pytest.approx(c_mf, rel=0.01)
+
+
+def test_bad_tables_are_refused_with_their_name() -> None:
+    with pytest.raises(ParameterError, match="strictly increasing"):
+        TyreCarpet((0.0, 0.1, 0.1), (1000.0,), ((0.0,), (1.0,), (2.0,)))
+    with pytest.raises(ParameterError, match="loads must be > 0"):
+        TyreCarpet((0.0, 0.1), (0.0, 1000.0), ((0.0, 0.0), (1.0, 2.0)))
+    with pytest.raises(ParameterError, match="finite"):
+        TyreCarpet((0.0, 0.1), (1000.0,), ((0.0,), (math.nan,)))
+    with pytest.raises(ParameterError, match="friction_ratio_y"):
+        TyreTables(TABLES.lateral, TABLES.longitudinal, friction_ratio_y=(0.0,) * 4)

@@ -1,0 +1,152 @@
+"""The CarSim keywords the Parsfile parser knows: table methods, which keywords carry an axle
+or a wheel index, and the unit types of their values (for ``Run_all.par``, which writes no
+units). :mod:`~vehicle_roll_sim.carsim.par_file` uses these tables to parse a Parsfile.
+"""
+
+from __future__ import annotations
+
+import re
+
+TABLE_METHODS = frozenset(
+    {
+        "SPLINE",
+        "LINEAR",
+        "STEP",
+        "FLAT",
+        "SPLINE_FLAT",
+        "LINEAR_FLAT",
+        "SPLINE_LOOP",
+        "LINEAR_LOOP",
+        "SPLINE_EXTRAPOLATE",
+        "LINEAR_EXTRAPOLATE",
+        "CARPET",
+    }
+)
+
+# Number of indices of the keywords read here when Run_all.par gives them without one
+# (1 = axle from IAXLE, 2 = axle and side from IAXLE, ISIDE). Keyword families of
+# configurable functions (prefix before _COEFFICIENT/_TABLE/_GAIN/...) are listed once.
+_AXLE_KEYWORDS = frozenset(
+    {
+        "L_TRACK",
+        "LX_AXLE",
+        "M_US_AXLE",
+        "DAUX",
+        "L_SPRINGS",
+        "L_DAMPERS",
+        "MX_AUX",
+        "RACK_TRAVEL",
+        "GEAR_ROT",
+        "OPT_RACK",
+    }
+)
+_WHEEL_KEYWORDS = frozenset(
+    {
+        "M_US_IND",
+        "M_US_STR",
+        "M_TIRE",
+        "R0",
+        "RRE",
+        "FS_COMP",
+        "FS_EXT",
+        "CMP_SPR_SEAT",
+        "CMP_DAMP",
+        "FD",
+        "FZ_TIRE",
+        "RACK_KIN",
+        "STEER_KIN",
+        "SUSP_LAT",
+        "CAMBER",
+    }
+)
+_FUNCTION_SUFFIXES = (
+    "_FSTATIC_CONSTANT",
+    "_FSTATIC_COEFFICIENT",
+    "_FSTATIC_TABLE",
+    "_COEFFICIENT",
+    "_TABLE",
+    "_CONSTANT",
+    "_GAIN",
+    "_OFFSET",
+    "_COMBINE",
+)
+# Input scale keywords that do not scale the 1D input (other-side jounce, static load).
+# Input scale keywords that do not scale the 1D input (other-side jounce, static load).
+OTHER_INPUT_PREFIXES = ("JNC2", "FSTATIC")
+SCALE_START_RE = re.compile(r"^[A-Z0-9]+(?:_[A-Z0-9]+)*?_(SCALE|START)_(?P<family>[A-Z0-9_]+)$")
+
+# CarSim's default unit labels for the unit types of the keywords read here, used for
+# Run_all.par (which writes no units) unless REDEFINE_UNITS changed them.
+DEFAULT_TYPE_LABELS: dict[str, str] = {
+    "MM": "mm",
+    "KG": "kg",
+    "KG-M2": "kg-m2",
+    "N": "N",
+    "N-M": "N-m",
+    "DEG": "deg",
+    "MM/S": "mm/s",
+    "N-M-S/DEG": "N-m-s/deg",
+    "-": "-",
+}
+# keyword (or family) -> unit type of the value; for functions: (x type, y type)
+# keyword (or family) -> unit type of the value; for functions: (x type, y type)
+VALUE_TYPES: dict[str, str] = {
+    "M_SU": "KG",
+    "IXX_SU": "KG-M2",
+    "IYY_SU": "KG-M2",
+    "IZZ_SU": "KG-M2",
+    "H_CG_SU": "MM",
+    "LX_CG_SU": "MM",
+    "L_TRACK": "MM",
+    "LX_AXLE": "MM",
+    "M_US_IND": "KG",
+    "M_US_STR": "KG",
+    "M_US_AXLE": "KG",
+    "M_US": "KG",
+    "M_TIRE": "KG",
+    "R0": "MM",
+    "RRE": "MM",
+    "L_SPRINGS": "MM",
+    "L_DAMPERS": "MM",
+    "DAUX": "N-M-S/DEG",
+    "KA_ROLL": "N-M/DEG",
+    "CMP_DESIGN": "MM",
+    "FZ_STATIC": "N",
+    "FS_STATIC": "N",
+}
+FUNCTION_TYPES: dict[str, tuple[str, str]] = {
+    "FS_COMP": ("MM", "N"),
+    "FS_EXT": ("MM", "N"),
+    "CMP_SPR_SEAT": ("MM", "MM"),
+    "CMP_DAMP": ("MM", "MM"),
+    "FD": ("MM/S", "N"),
+    "FZ_TIRE": ("MM", "N"),
+    "MX_AUX": ("DEG", "N-M"),
+    "RACK_TRAVEL": ("DEG", "MM"),
+    "RACK_KIN": ("MM", "DEG"),
+    "GEAR_ROT": ("DEG", "DEG"),
+    "STEER_KIN": ("DEG", "DEG"),
+    "SUSP_LAT": ("MM", "MM"),
+    "CAMBER": ("MM", "DEG"),
+}
+
+
+def function_family(name: str) -> str:
+    """The keyword family of a configurable function's keyword (``FD_TABLE`` -> ``FD``)."""
+    for suffix in _FUNCTION_SUFFIXES:
+        if name.endswith(suffix) and len(name) > len(suffix):
+            return name[: -len(suffix)]
+    match = SCALE_START_RE.match(name)
+    if match:
+        return match.group("family")
+    return name
+
+
+def implied_index(name: str, axle: int, side: int) -> tuple[int, ...]:
+    """The index of a keyword written without one (``Run_all.par``: from IAXLE, ISIDE)."""
+    keyword_family = function_family(name)
+    if keyword_family in _WHEEL_KEYWORDS:
+        return (axle, side)
+    if keyword_family in _AXLE_KEYWORDS:
+        return (axle,)
+    return ()

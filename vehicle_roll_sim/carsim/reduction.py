@@ -1,0 +1,404 @@
+"""The reduction rules: a parsed Parsfile to our vehicle parameters (SI) with provenance.
+
+:func:`vehicle_parameters` applies one rule per subsystem, in this order: body (mass,
+inertias, CG), geometry (wheelbase, tracks), unsprung masses, springs, dampers, anti-roll
+bars (auxiliary roll stiffness and damping), tyres, steering, kinematic roll centres, and
+CarSim's calculated roll stiffness (information only). The suspension rules are in
+:mod:`~vehicle_roll_sim.carsim.reduction_suspension`; ``docs/carsim.md`` states every rule.
+Parameters whose keywords are missing are left out (the model keeps its defaults);
+unusable units or tables that a rule needs raise :class:`~vehicle_roll_sim.errors.CarsimError`.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vehicle_roll_sim.carsim.par_file import ParFile, read_par, vehicle_name_from_folder
+from vehicle_roll_sim.carsim.reduction_fits import (
+    KINEMATICS_SLOPE,
+    KINEMATICS_WINDOW,
+    SPRING_WINDOW,
+    STEERING_WINDOW_ANGLE,
+    STEERING_WINDOW_RACK,
+    centre_slope,
+    ls_line,
+    mean,
+)
+from vehicle_roll_sim.carsim.reduction_quantities import (
+    AXLES,
+    CORNERS,
+    FORCE,
+    INERTIA,
+    MASS,
+    Missing,
+    Quantity,
+    Reducer,
+    Reduction,
+    attempt,
+)
+from vehicle_roll_sim.carsim.reduction_suspension import (
+    anti_roll_stiffness,
+    calculated_roll_stiffness,
+    damper,
+    roll_damping,
+    spring,
+)
+from vehicle_roll_sim.carsim.units import ANGLE, LENGTH, Dimension
+from vehicle_roll_sim.errors import CarsimError
+
+_STEERING_ANGLE_SLOPE = functools.partial(
+    centre_slope, window=STEERING_WINDOW_ANGLE, what="angle"
+)
+
+_BODY_SCALARS: tuple[tuple[str, str, Dimension, str], ...] = (
+    ("sprung_mass", "M_SU", MASS, "kg"),
+    ("roll_inertia", "IXX_SU", INERTIA, "kg m^2"),
+    ("pitch_inertia", "IYY_SU", INERTIA, "kg m^2"),
+    ("yaw_inertia", "IZZ_SU", INERTIA, "kg m^2"),
+    ("cg_height", "H_CG_SU", LENGTH, "m"),
+)
+_WHEEL_RADII: tuple[tuple[str, str, str], ...] = (
+    ("wheel_radius", "RRE", "mean over the tyres of RRE (effective rolling radius)"),
+    ("tyre_unloaded_radius", "R0", "mean over the tyres of R0 (free radius; R0 = 0 means RRE)"),
+)
+
+
+@dataclass(frozen=True)
+class CarsimVehicle:
+    """Vehicle parameters (our names, SI) read from a Parsfile, with provenance per name."""
+
+    parameters: dict[str, float]
+    provenance: dict[str, dict[str, Any]]
+    source: Path
+    title: str | None = None
+    vehicle: str | None = None
+
+
+def vehicle_parameters(par: ParFile) -> CarsimVehicle:
+    """Reduce a parsed Parsfile to our vehicle parameters (SI) with provenance.
+
+    Parameters whose keywords are missing are left out (the model keeps its defaults).
+    Unusable units or tables that a rule needs raise :class:`CarsimError`.
+    """
+    reduction = Reduction(Reducer(par))
+    for ours, keyword, dim, si_unit in _BODY_SCALARS:
+        attempt(_body_scalar, reduction, ours, keyword, dim, si_unit)
+    attempt(_cg_to_front_axle, reduction)
+    attempt(_wheelbase, reduction)
+    for axle_name, axle in AXLES:
+        attempt(_track, reduction, axle_name, axle)
+    for axle_name, axle in AXLES:
+        attempt(_unsprung_mass, reduction, axle_name, axle)
+    for corner, (axle, side) in CORNERS:
+        attempt(spring, reduction, corner, axle, side)
+    for corner, (axle, side) in CORNERS:
+        attempt(damper, reduction, corner, axle, side)
+    anti_roll_stiffness(reduction)
+    attempt(roll_damping, reduction)
+    attempt(_tyre_stiffness, reduction)
+    for ours, keyword, rule_text in _WHEEL_RADII:
+        attempt(_wheel_radius, reduction, ours, keyword, rule_text)
+    attempt(_steering_ratio, reduction)
+    for axle_name, axle in AXLES:
+        attempt(_roll_centre, reduction, axle_name, axle)
+    calculated_roll_stiffness(reduction)
+    return CarsimVehicle(reduction.params, reduction.provenance, par.path, par.title, par.vehicle)
+
+
+def read_vehicle_parameters(path: Path | str) -> CarsimVehicle:
+    """Read a Parsfile and reduce it to our vehicle parameters."""
+    par = read_par(path)
+    vehicle = vehicle_parameters(par)
+    if vehicle.vehicle is None:
+        name = vehicle_name_from_folder(Path(path).parent)
+        if name is not None:
+            vehicle = CarsimVehicle(
+                vehicle.parameters, vehicle.provenance, vehicle.source, vehicle.title, name
+            )
+    return vehicle
+
+
+# ------------------------------------------------------------- body, geometry, masses
+
+
+def _body_scalar(r: Reduction, ours: str, keyword: str, dim: Dimension, si_unit: str) -> None:
+    quantity = r.reducer.scalar(keyword, (), dim)
+    rule = f"{keyword}" + (
+        " (height above ground at design load)" if keyword == "H_CG_SU" else ""
+    )
+    r.put(ours, quantity.value, quantity.inputs, rule, si_unit)
+
+
+def _cg_to_front_axle(r: Reduction) -> None:
+    cg = r.reducer.scalar("LX_CG_SU", (), LENGTH)
+    front = r.reducer.optional("LX_AXLE", (1,), LENGTH, 0.0)
+    r.put(
+        "cg_to_front_axle",
+        cg.value - front.value,
+        cg.inputs + front.inputs,
+        "LX_CG_SU - LX_AXLE(1) (LX_AXLE(1) = 0 when absent)",
+        "m",
+    )
+
+
+def _wheelbase(r: Reduction) -> None:
+    rear = r.reducer.scalar("LX_AXLE", (2,), LENGTH)
+    front = r.reducer.optional("LX_AXLE", (1,), LENGTH, 0.0)
+    r.put(
+        "wheelbase",
+        rear.value - front.value,
+        rear.inputs + front.inputs,
+        "LX_AXLE(2) - LX_AXLE(1)",
+        "m",
+    )
+
+
+def _track(r: Reduction, axle_name: str, axle: int) -> None:
+    quantity = r.reducer.scalar("L_TRACK", (axle,), LENGTH)
+    r.tracks[axle] = quantity.value
+    r.put(f"track_{axle_name}", quantity.value, quantity.inputs, f"L_TRACK({axle})", "m")
+
+
+def _unsprung_mass(r: Reduction, axle_name: str, axle: int) -> None:
+    reducer = r.reducer
+    total = r.par.calc("M_US", axle)
+    if total is not None and total.value is not None:
+        quantity = reducer.scalar("M_US", (axle,), MASS, calc=True)
+        r.put(
+            f"unsprung_mass_{axle_name}",
+            quantity.value / 2.0,
+            quantity.inputs,
+            f"M_US({axle}) / 2: CarSim's calculated total unsprung mass of the axle "
+            "(suspension, steered parts, wheels and tyres), per wheel",
+            "kg",
+        )
+        return
+    parts: list[dict[str, Any]] = []
+    per_side: list[float] = []
+    axle_mass = reducer.optional("M_US_AXLE", (axle,), MASS, 0.0)
+    parts.extend(axle_mass.inputs)
+    found = bool(axle_mass.inputs)
+    for side in (1, 2):
+        mass = axle_mass.value / 2.0
+        for keyword in ("M_US_IND", "M_US_STR", "M_TIRE"):
+            quantity = reducer.optional(keyword, (axle, side), MASS, 0.0)
+            found = found or (bool(quantity.inputs) and keyword != "M_TIRE")
+            mass += quantity.value
+            parts.extend(quantity.inputs)
+        per_side.append(mass)
+    if not found:
+        raise Missing(f"M_US_IND/M_US_AXLE({axle})")
+    r.put(
+        f"unsprung_mass_{axle_name}",
+        mean(per_side),
+        parts,
+        f"per wheel: M_US_AXLE({axle})/2 + M_US_IND + M_US_STR + M_TIRE of the wheel, "
+        "mean of left and right (missing terms count 0)",
+        "kg",
+    )
+
+
+# ---------------------------------------------------------------------------- tyres
+
+
+def _tyre_table_rule(
+    r: Reduction, axle: int, side: int, x: np.ndarray, y: np.ndarray
+) -> tuple[float, str]:
+    """FZ_TIRE table slope around the compression at the static load (else all rows)."""
+    static = r.par.calc("FZ_STATIC", axle, side)
+    if static is not None and static.value is not None and np.all(np.diff(y) > 0):
+        load = r.reducer.scalar("FZ_STATIC", (axle, side), FORCE, calc=True).value
+        centre = float(np.interp(load, y, x))
+        slope, rule = ls_line(x, y, centre, SPRING_WINDOW / 2, "length")
+        return slope, rule + " (centre: compression at the static load FZ_STATIC)"
+    return ls_line(x, y, 0.0, float("inf"), "length")
+
+
+def _tyre_stiffness(r: Reduction) -> None:
+    values: list[float] = []
+    inputs: list[dict[str, Any]] = []
+    rules: set[str] = set()
+    for _corner, (axle, side) in CORNERS:
+        try:
+            quantity, rule = r.reducer.function_slope(
+                "FZ_TIRE",
+                (axle, side),
+                LENGTH,
+                FORCE,
+                functools.partial(_tyre_table_rule, r, axle, side),
+            )
+        except Missing:
+            continue
+        values.append(quantity.value)
+        inputs.extend(quantity.inputs)
+        rules.add(rule)
+    if not values:
+        raise Missing("FZ_TIRE")
+    r.put(
+        "tyre_vertical_stiffness",
+        mean(values),
+        inputs,
+        f"mean over the {len(values)} tyres of the FZ_TIRE slope ({'; '.join(sorted(rules))})",
+        "N/m",
+    )
+
+
+def _wheel_radius(r: Reduction, ours: str, keyword: str, rule_text: str) -> None:
+    values: list[float] = []
+    inputs: list[dict[str, Any]] = []
+    for _corner, index in CORNERS:
+        try:
+            quantity = r.reducer.scalar(keyword, index, LENGTH)
+        except Missing:
+            continue
+        value = quantity.value
+        if keyword == "R0" and value == 0.0:
+            rre = r.reducer.scalar("RRE", index, LENGTH)
+            value = rre.value
+            inputs.extend(rre.inputs)
+        values.append(value)
+        inputs.extend(quantity.inputs)
+    if not values:
+        raise Missing(keyword)
+    r.put(ours, mean(values), inputs, rule_text, "m")
+
+
+def _loaded_radius(reducer: Reducer, index: tuple[int, int]) -> Quantity:
+    """R0 minus the static deflection FZ_STATIC / FZ_TIRE slope; else RRE."""
+    try:
+        free = reducer.scalar("R0", index, LENGTH)
+        load = reducer.scalar("FZ_STATIC", index, FORCE, calc=True)
+        stiffness, _ = reducer.function_slope(
+            "FZ_TIRE",
+            index,
+            LENGTH,
+            FORCE,
+            lambda x, y: ls_line(x, y, 0.0, float("inf"), "length"),
+        )
+        if free.value > 0 and stiffness.value > 0:
+            return Quantity(
+                free.value - load.value / stiffness.value,
+                free.inputs + load.inputs + stiffness.inputs,
+            )
+    except Missing:
+        pass
+    return reducer.scalar("RRE", index, LENGTH)
+
+
+# ------------------------------------------------------------------------- steering
+
+
+@dataclass(frozen=True)
+class _SteeringStage:
+    """The steering wheel -> rack (rack and pinion) or -> pitman arm (gear) stage, and what
+    the second stage (rack or pitman arm -> road wheel angle) is read from."""
+
+    slope: Quantity
+    rule: str
+    text: str
+    second_family: str  # RACK_KIN or STEER_KIN
+    second_x: Dimension  # its input: rack travel or pitman arm angle
+    window: float
+    what: str
+
+
+def _steering_first_stage(r: Reduction) -> _SteeringStage:
+    par = r.par
+    rack = par.get("RACK_TRAVEL_COEFFICIENT", 1) or par.table("RACK_TRAVEL_TABLE", 1)
+    if rack is not None:
+        first, first_rule = r.reducer.function_slope(
+            "RACK_TRAVEL", (1,), ANGLE, LENGTH, _STEERING_ANGLE_SLOPE
+        )
+        return _SteeringStage(
+            first,
+            first_rule,
+            "rack travel per steering wheel angle RACK_TRAVEL(1)",
+            "RACK_KIN",
+            LENGTH,
+            STEERING_WINDOW_RACK,
+            "length",
+        )
+    first, first_rule = r.reducer.function_slope(
+        "GEAR_ROT", (1,), ANGLE, ANGLE, _STEERING_ANGLE_SLOPE
+    )
+    return _SteeringStage(
+        first,
+        first_rule,
+        "pitman arm angle per steering wheel angle GEAR_ROT(1)",
+        "STEER_KIN",
+        ANGLE,
+        STEERING_WINDOW_ANGLE,
+        "angle",
+    )
+
+
+def _steering_ratio(r: Reduction) -> None:
+    stage = _steering_first_stage(r)
+    second_family = stage.second_family
+    slopes: list[float] = []
+    inputs = list(stage.slope.inputs)
+    second_rule = ""
+    for side in (1, 2):
+        quantity, second_rule = r.reducer.function_slope(
+            second_family,
+            (1, side),
+            stage.second_x,
+            ANGLE,
+            functools.partial(centre_slope, window=stage.window, what=stage.what),
+        )
+        slopes.append(quantity.value)
+        inputs.extend(quantity.inputs)
+    gain = stage.slope.value * mean(slopes)
+    if gain <= 0.0:
+        raise CarsimError(
+            f"{r.par.path}: steering gain {gain!r} from {stage.text} is not positive"
+        )
+    r.put(
+        "steering_ratio",
+        1.0 / gain,
+        inputs,
+        f"1 / ({stage.text} [{stage.rule}] x mean over left and right of road wheel angle per "
+        f"input at centre {second_family}(1,1|2) [{second_rule}]); kinematic, "
+        "without steering compliance",
+        "1",
+    )
+
+
+# ------------------------------------------------------------ kinematics, roll centres
+
+
+def _roll_centre(r: Reduction, axle_name: str, axle: int) -> None:
+    """Kinematic roll centre of an independent suspension (solid axles: left out)."""
+    if r.par.get("L_SPRINGS", axle) is not None or r.par.get("M_US_AXLE", axle) is not None:
+        raise Missing("solid axle")
+    if axle not in r.tracks:
+        raise Missing("L_TRACK")
+    heights: list[float] = []
+    inputs: list[dict[str, Any]] = []
+    for side in (1, 2):
+        lateral, _ = r.reducer.function_slope(
+            "SUSP_LAT", (axle, side), LENGTH, LENGTH, KINEMATICS_SLOPE
+        )
+        camber, _ = r.reducer.function_slope(
+            "CAMBER", (axle, side), LENGTH, ANGLE, KINEMATICS_SLOPE
+        )
+        radius = _loaded_radius(r.reducer, (axle, side))
+        outward = -lateral.value - radius.value * camber.value
+        heights.append(r.tracks[axle] / 2.0 * outward)
+        inputs.extend(lateral.inputs + camber.inputs + radius.inputs)
+    r.put(
+        f"roll_centre_height_{axle_name}",
+        mean(heights),
+        inputs,
+        "kinematic roll centre at design position (swing-arm rule): L_TRACK/2 x outward "
+        "lateral motion of the contact point per unit jounce, where that motion = "
+        "-d(SUSP_LAT, inward)/d(jounce) - loaded radius x d(CAMBER)/d(jounce), slopes "
+        f"by least squares over +-{KINEMATICS_WINDOW * 1000:g} mm of jounce, loaded radius "
+        "R0 - FZ_STATIC/FZ_TIRE slope (else RRE); mean of left and right",
+        "m",
+    )

@@ -1,0 +1,89 @@
+"""The ``main()`` of every node executable (:func:`run_node`) and the rclpy session under it.
+
+Only the rclpy API that Jazzy and Kilted share: plain ``rclpy.init(args=...)`` and
+``rclpy.try_shutdown()`` in a ``finally`` (not Kilted's context-manager form of
+``rclpy.init``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from collections.abc import Callable, Iterator
+from typing import Any, TypeVar
+
+import rclpy
+from rclpy.exceptions import ParameterException
+from rclpy.executors import Executor, ExternalShutdownException
+from rclpy.logging import get_logger
+from rclpy.node import Node
+
+from vehicle_roll_sim.errors import VrsError, VrsInputError
+
+NodeT = TypeVar("NodeT", bound=Node)
+EXIT_BAD_INPUT, EXIT_FAILED = 2, 1
+
+
+def prefer_synchronous_publishing() -> None:
+    """Ask rmw_fastrtps for synchronous publication unless the user chose a mode
+    (``RMW_FASTRTPS_PUBLICATION_MODE``): the sample goes out in the publishing thread
+    instead of being handed to a writer thread, which halves the round trip of a
+    lockstep replay. Read when the DDS participant is created, so call it before
+    ``rclpy.init``; other RMWs ignore the variable."""
+    os.environ.setdefault("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
+
+
+@contextlib.contextmanager
+def ros_session(args: list[str] | None = None, **init_options: Any) -> Iterator[None]:
+    """``rclpy.init(args=args, **init_options)`` for the ``with`` block, shut down after."""
+    rclpy.init(args=args, **init_options)
+    try:
+        yield
+    finally:
+        rclpy.try_shutdown()
+
+
+def spin(node: Node) -> int:
+    """Spin ``node`` until Ctrl-C or a shutdown; exit code 0."""
+    with contextlib.suppress(ExternalShutdownException):
+        rclpy.spin(node)
+    return 0
+
+
+def spin_executor(executor: Executor) -> None:
+    """``executor.spin()`` until shutdown (for a spinning thread)."""
+    with contextlib.suppress(ExternalShutdownException):
+        executor.spin()
+
+
+def run_node(name: str, make_node: Callable[[], NodeT], *, args: list[str] | None = None,
+             run: Callable[[NodeT], int] = spin, synchronous_publishing: bool = False,
+             **init_options: Any) -> None:
+    """Start rclpy, make the node, ``run`` it (default: spin until stopped), destroy it,
+    shut rclpy down and exit with ``run``'s code. Ctrl-C and an external shutdown end it
+    quietly (code 0); a bad parameter, file or bag (``ParameterException``,
+    :class:`~vehicle_roll_sim.errors.VrsInputError`) logs one error line and exits 2, any
+    other :class:`~vehicle_roll_sim.errors.VrsError` exits 1 the same way."""
+    if synchronous_publishing:
+        prefer_synchronous_publishing()
+    code = 0
+    try:
+        rclpy.init(args=args, **init_options)
+        try:
+            node = make_node()
+            try:
+                code = run(node)
+            finally:
+                node.destroy_node()
+        except (VrsInputError, ParameterException) as err:  # logged while rclpy is up
+            get_logger(name).error(str(err))
+            code = EXIT_BAD_INPUT
+        except VrsError as err:
+            get_logger(name).error(str(err))
+            code = EXIT_FAILED
+        finally:
+            rclpy.try_shutdown()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    if code:
+        raise SystemExit(code)

@@ -1,0 +1,294 @@
+"""Table tyre: CarSim-style force carpets ``Fy(alpha, Fz)`` and ``Fx(kappa, Fz)`` per wheel.
+
+A vehicle imported from CarSim carries its tyres as measured tables (``FY_TIRE_CARPET``,
+``FX_TIRE_CARPET``); this module holds them (:class:`TyreTables`), packs them into the compiled
+coefficient block and evaluates them in the kernel (:func:`table_tyre_forces`), beside the
+Magic Formula of :mod:`.tyre`. A vehicle without tables runs the Magic Formula as before.
+
+Rules (each from CarSim's documentation of its internal tabular tyre, OPT_TIRE_MODEL 1):
+
+* Bilinear interpolation in slip and load. Beyond the last slip row the force is held; beyond
+  the last load column it is extrapolated linearly from the last two columns (a hot tyre at a
+  load above the measurement keeps its load trend), below the first column it runs linearly
+  to zero force at zero load (CarSim's hidden zero column of ``2D_FROM_ZERO``).
+* A carpet whose slips are all >= 0 is odd in slip (``F(-s) = -F(s)``), CarSim's symmetric
+  table convention; a carpet that lists negative slips is used as it is.
+* Road friction: with the road's friction ``mu`` and the friction of the measurement
+  ``mu_ref`` (``MU_ROAD``, ``MU_REF_X|Y``), ``F(s) = r F0(s / r)`` with ``r = mu / mu_ref``:
+  the peak scales with friction while the slip stiffness stays that of the table.
+* Combined slip (``OPT_TIRE_COMB 0``, CarSim's "theoretical combined slip"): the similarity
+  method, as for the Magic Formula: both slips are normalised by the slip of their pure-slip
+  peak at the current load, the resultant normalised slip is fed to both carpets, and each
+  force takes its share. Pure slip is reproduced exactly.
+* No relaxation length (the slips act instantly) and no camber thrust (see README limits).
+
+Slips in SI: ``alpha`` in rad (> 0 gives Fy > 0, to the left), ``kappa`` dimensionless.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+
+from vehicle_roll_sim.errors import ParameterError
+
+WHEELS = ("fl", "fr", "rl", "rr")
+
+#: Header of one carpet in the coefficient block: row count, column count, then the slips,
+#: the loads, the forces (row-major, slip x load) and the peak slip per load column.
+_N_SLIP = 0
+_N_LOAD = 1
+_HEADER = 2
+
+#: Header of the whole table block: per wheel the offset of its lateral carpet, of its
+#: longitudinal carpet, and the friction ratios r_y, r_x.
+TABLE_LATERAL_OFFSET = 0  # 4
+TABLE_LONGITUDINAL_OFFSET = 4  # 4
+TABLE_FRICTION_RATIO_Y = 8  # 4
+TABLE_FRICTION_RATIO_X = 12  # 4
+TABLE_HEADER = 16
+
+
+@dataclass(frozen=True)
+class TyreCarpet:
+    """One force carpet ``force[i][j] = F(slip[i], load[j])``.
+
+    ``slip``: strictly increasing, rad (lateral) or 1 (longitudinal); ``load``: strictly
+    increasing, > 0, N (the zero-load column is implied); ``force``: N, one row per slip.
+    Tuples, so that two vehicles with the same tyres compare equal.
+    """
+
+    slip: tuple[float, ...]
+    load: tuple[float, ...]
+    force: tuple[tuple[float, ...], ...]
+
+    def __post_init__(self) -> None:
+        check_carpet(self, name="carpet")
+
+    @classmethod
+    def from_arrays(cls, slip: Sequence[float] | np.ndarray, load: Sequence[float] | np.ndarray,
+                    force: Sequence[Sequence[float]] | np.ndarray) -> TyreCarpet:
+        return cls(tuple(float(s) for s in slip), tuple(float(f) for f in load),
+                   tuple(tuple(float(v) for v in row) for row in np.asarray(force)))
+
+    @property
+    def symmetric(self) -> bool:
+        """Odd in slip (only slips >= 0 are listed)."""
+        return self.slip[0] >= 0.0
+
+    def packed(self) -> np.ndarray:
+        """This carpet's part of the coefficient block (see :func:`_carpet_force`)."""
+        slip = np.asarray(self.slip)
+        load = np.asarray(self.load)
+        force = np.asarray(self.force, dtype=np.float64)
+        peak = np.empty(len(load))
+        positive = slip > 0.0
+        for j in range(len(load)):
+            column = np.where(positive, np.abs(force[:, j]), -np.inf)
+            peak[j] = slip[int(np.argmax(column))] if positive.any() else slip[-1]
+        return np.concatenate([[len(slip), len(load)], slip, load, force.ravel(), peak])
+
+    def slip_stiffness(self, load: float) -> float:
+        """dF/dslip at zero slip for a load, N per unit slip (the first non-zero row's secant)."""
+        packed = self.packed()
+        return float(_carpet_stiffness(packed, 0, load))
+
+
+def check_carpet(carpet: TyreCarpet, *, name: str) -> None:
+    """Raise ParameterError naming the carpet and the problem."""
+    slip, load, force = carpet.slip, carpet.load, carpet.force
+    if len(slip) < 2 or len(load) < 1:
+        raise ParameterError(f"tyre table {name}: needs at least 2 slip rows and 1 load "
+                             f"column, got {len(slip)} x {len(load)}")
+    if len(force) != len(slip) or any(len(row) != len(load) for row in force):
+        raise ParameterError(f"tyre table {name}: the forces must be {len(slip)} rows of "
+                             f"{len(load)} values (one row per slip, one column per load)")
+    values = [*slip, *load, *(v for row in force for v in row)]
+    if not all(math.isfinite(v) for v in values):
+        raise ParameterError(f"tyre table {name}: every slip, load and force must be finite")
+    if any(b <= a for a, b in zip(slip, slip[1:], strict=False)):
+        raise ParameterError(f"tyre table {name}: slips must be strictly increasing")
+    if load[0] <= 0.0 or any(b <= a for a, b in zip(load, load[1:], strict=False)):
+        raise ParameterError(f"tyre table {name}: loads must be > 0 N and strictly increasing")
+
+
+@dataclass(frozen=True)
+class TyreTables:
+    """The table tyres of one vehicle: a lateral and a longitudinal carpet per wheel (FL, FR,
+    RL, RR) and the friction ratios ``mu_road / mu_ref`` per wheel and direction."""
+
+    lateral: tuple[TyreCarpet, TyreCarpet, TyreCarpet, TyreCarpet]
+    longitudinal: tuple[TyreCarpet, TyreCarpet, TyreCarpet, TyreCarpet]
+    friction_ratio_y: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
+    friction_ratio_x: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        if len(self.lateral) != 4 or len(self.longitudinal) != 4:
+            raise ParameterError("tyre tables: one lateral and one longitudinal carpet per "
+                                 "wheel (FL, FR, RL, RR)")
+        for ratios, what in ((self.friction_ratio_y, "friction_ratio_y"),
+                             (self.friction_ratio_x, "friction_ratio_x")):
+            if len(ratios) != 4 or not all(math.isfinite(r) and 0.01 <= r <= 10.0
+                                           for r in ratios):
+                raise ParameterError(f"tyre tables: {what} must be 4 values in [0.01, 10] "
+                                     f"(road friction / measurement friction), got {ratios}")
+
+    def with_road_friction(self, road: float, reference_y: Sequence[float],
+                           reference_x: Sequence[float]) -> TyreTables:
+        """A copy for a road of friction ``road`` (tables measured at ``reference_*``)."""
+        return TyreTables(self.lateral, self.longitudinal,
+                          tuple(road / r for r in reference_y),  # type: ignore[arg-type]
+                          tuple(road / r for r in reference_x),  # type: ignore[arg-type]
+                          self.source)
+
+    def packed(self) -> np.ndarray:
+        """The table block appended to the 14-DOF coefficient block."""
+        parts: list[np.ndarray] = []
+        header = np.zeros(TABLE_HEADER)
+        offset = TABLE_HEADER
+        for i in range(4):
+            for carpet, slot in ((self.lateral[i], TABLE_LATERAL_OFFSET),
+                                 (self.longitudinal[i], TABLE_LONGITUDINAL_OFFSET)):
+                block = carpet.packed()
+                header[slot + i] = offset
+                parts.append(block)
+                offset += len(block)
+        header[TABLE_FRICTION_RATIO_Y:TABLE_FRICTION_RATIO_Y + 4] = self.friction_ratio_y
+        header[TABLE_FRICTION_RATIO_X:TABLE_FRICTION_RATIO_X + 4] = self.friction_ratio_x
+        return np.concatenate([header, *parts])
+
+
+@nb.njit(cache=True, inline="always")
+def _bracket(grid: np.ndarray, start: int, n: int, value: float) -> int:
+    """Index i of the interval [grid[i], grid[i+1]] holding value (clamped to the ends)."""
+    lo = 0
+    hi = n - 1
+    if value <= grid[start]:
+        return 0
+    if value >= grid[start + n - 1]:
+        return n - 2
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if grid[start + mid] <= value:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+@nb.njit(cache=True, inline="always")
+def _load_weights(tb: np.ndarray, o: int, fz: float) -> tuple[int, int, float, float]:
+    """Columns (j0, j1) and weights (w0, w1) for a load; j0 = -1 is the zero-load column."""
+    n_slip = int(tb[o + _N_SLIP])
+    n_load = int(tb[o + _N_LOAD])
+    loads = o + _HEADER + n_slip
+    first = tb[loads]
+    if n_load == 1 or fz <= first:
+        return -1, 0, 1.0 - fz / first, fz / first
+    j = _bracket(tb, loads, n_load, fz)
+    f0 = tb[loads + j]
+    f1 = tb[loads + j + 1]
+    w1 = (fz - f0) / (f1 - f0)  # > 1 above the last column: linear extrapolation
+    return j, j + 1, 1.0 - w1, w1
+
+
+@nb.njit(cache=True, inline="always")
+def _column_force(tb: np.ndarray, o: int, j: int, slip: float) -> float:
+    """Force of load column j at a slip (odd extension for a symmetric carpet)."""
+    if j < 0:
+        return 0.0
+    n_slip = int(tb[o + _N_SLIP])
+    n_load = int(tb[o + _N_LOAD])
+    slips = o + _HEADER
+    forces = o + _HEADER + n_slip + n_load
+    sign = 1.0
+    s = slip
+    if tb[slips] >= 0.0 and s < 0.0:
+        sign = -1.0
+        s = -s
+    if s <= tb[slips]:
+        if tb[slips] > 0.0:  # a symmetric carpet without its zero row: linear to zero
+            return sign * tb[forces + j] * s / tb[slips]
+        return sign * tb[forces + j]
+    if s >= tb[slips + n_slip - 1]:
+        return sign * tb[forces + (n_slip - 1) * n_load + j]
+    i = _bracket(tb, slips, n_slip, s)
+    s0 = tb[slips + i]
+    s1 = tb[slips + i + 1]
+    w = (s - s0) / (s1 - s0)
+    return sign * ((1.0 - w) * tb[forces + i * n_load + j] + w * tb[forces + (i + 1) * n_load + j])
+
+
+@nb.njit(cache=True, inline="always")
+def _carpet_force(tb: np.ndarray, o: int, fz: float, slip: float) -> float:
+    j0, j1, w0, w1 = _load_weights(tb, o, fz)
+    return w0 * _column_force(tb, o, j0, slip) + w1 * _column_force(tb, o, j1, slip)
+
+
+@nb.njit(cache=True, inline="always")
+def _carpet_peak_slip(tb: np.ndarray, o: int, fz: float) -> float:
+    """Slip of the pure-slip force peak at a load (interpolated between columns, > 0)."""
+    n_slip = int(tb[o + _N_SLIP])
+    n_load = int(tb[o + _N_LOAD])
+    peaks = o + _HEADER + n_slip + n_load + n_slip * n_load
+    j0, j1, w0, w1 = _load_weights(tb, o, fz)
+    if j0 < 0:
+        return tb[peaks]
+    w1c = min(max(w1, 0.0), 1.0)
+    return (1.0 - w1c) * tb[peaks + j0] + w1c * tb[peaks + j1]
+
+
+@nb.njit(cache=True, inline="always")
+def _carpet_stiffness(tb: np.ndarray, o: int, fz: float) -> float:
+    """Secant slip stiffness near zero slip at a load (the smallest listed positive slip)."""
+    n_slip = int(tb[o + _N_SLIP])
+    slips = o + _HEADER
+    s = tb[slips]
+    for i in range(n_slip):
+        if tb[slips + i] > 0.0:
+            s = tb[slips + i]
+            break
+    return _carpet_force(tb, o, fz, s) / s
+
+
+@nb.njit(cache=True)
+def table_tyre_forces(tb: np.ndarray, start: int, wheel: int, fz: float, slip_ratio: float,
+                      slip_angle: float) -> tuple[float, float, float]:
+    """(Fx, Fy, Fx / slip_ratio secant) of one wheel's table tyre, as ``tyre.tyre_forces``.
+
+    ``tb[start:]`` is the table block (:meth:`TyreTables.packed`).
+    """
+    if fz <= 0.0:
+        return 0.0, 0.0, 0.0
+    o_y = start + int(tb[start + TABLE_LATERAL_OFFSET + wheel])
+    o_x = start + int(tb[start + TABLE_LONGITUDINAL_OFFSET + wheel])
+    r_y = tb[start + TABLE_FRICTION_RATIO_Y + wheel]
+    r_x = tb[start + TABLE_FRICTION_RATIO_X + wheel]
+    alpha_peak = r_y * _carpet_peak_slip(tb, o_y, fz)
+    kappa_peak = r_x * _carpet_peak_slip(tb, o_x, fz)
+    k_x = _carpet_stiffness(tb, o_x, fz)
+    s_x = slip_ratio / kappa_peak
+    s_y = slip_angle / alpha_peak
+    s = math.sqrt(s_x * s_x + s_y * s_y)
+    if s < 1e-9:
+        k_y = _carpet_stiffness(tb, o_y, fz)
+        return k_x * slip_ratio, k_y * slip_angle, k_x
+    fx = r_x * _carpet_force(tb, o_x, fz, s * kappa_peak / r_x) * s_x / s
+    fy = r_y * _carpet_force(tb, o_y, fz, s * alpha_peak / r_y) * s_y / s
+    if abs(slip_ratio) > 1e-9:
+        slope = fx / slip_ratio
+    else:
+        slope = k_x
+    return fx, fy, slope
+
+
+def cornering_stiffness_from_tables(tables: TyreTables, wheel: int, load: float) -> float:
+    """The lateral carpet's cornering stiffness (N/rad) of one wheel at a load."""
+    packed = tables.packed()
+    o = int(packed[TABLE_LATERAL_OFFSET + wheel])
+    return float(_carpet_stiffness(packed, o, load))

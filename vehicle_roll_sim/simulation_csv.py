@@ -1,0 +1,48 @@
+"""A simulation run as a CSV file (``vrs simulate --out FILE.csv``, ``make demo``).
+
+Columns: ``time``, the RollState fields (:data:`~vehicle_roll_sim.series.ROLL_FIELDS`), then
+the inputs that drove the run resampled on the output times (:data:`INPUT_COLUMNS`); one row
+per output time, SI units, angles in rad.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from vehicle_roll_sim.physics.engine import SimulationResult
+from vehicle_roll_sim.series import ROLL_FIELDS, InputSeries
+
+#: The input columns, in the order they follow the RollState fields.
+INPUT_COLUMNS: tuple[str, ...] = (
+    "steering_wheel_angle", "road_wheel_angle_fl", "road_wheel_angle_fr", "target_speed",
+    "drive_torque", "road_height_fl", "road_height_fr", "road_height_rl", "road_height_rr",
+)
+
+
+def input_columns(inputs: InputSeries, time: np.ndarray) -> dict[str, np.ndarray]:
+    """The inputs resampled on ``time`` (linear interpolation), by CSV column name."""
+    columns = {
+        "steering_wheel_angle": inputs.steering_wheel_angle,
+        "road_wheel_angle_fl": inputs.road_wheel_angle_fl,
+        "road_wheel_angle_fr": inputs.road_wheel_angle_fr,
+        "target_speed": inputs.target_speed,
+        "drive_torque": inputs.drive_torque,
+    }
+    for i, wheel in enumerate(("fl", "fr", "rl", "rr")):
+        columns[f"road_height_{wheel}"] = inputs.road_height[:, i]
+    return {name: np.interp(time, inputs.time, columns[name]) for name in INPUT_COLUMNS}
+
+
+def write_simulation_csv(path: Path, result: SimulationResult, inputs: InputSeries) -> None:
+    """Write ``result`` (driven by ``inputs``) to ``path``; parent folders are created."""
+    columns: dict[str, np.ndarray] = {"time": result.time}
+    columns.update({name: result.channel(name) for name in ROLL_FIELDS})
+    columns.update(input_columns(inputs, result.time))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(columns)
+        writer.writerows(np.column_stack(list(columns.values())).tolist())
