@@ -2,9 +2,8 @@
 
 The launch package is not installable from the wheels here, so they are checked
 statically: each compiles, defines ``generate_launch_description``, and every executable,
-parameter file and topic it names exists (executables: console scripts of setup.py, or
-``tuner_node``, which the tuning work adds; parameter files: config/; topics: the
-documented ones).
+parameter file and topic it names exists (executables: the console scripts of setup.py's
+entry points; parameter files: config/; topics: the documented ones).
 """
 
 from __future__ import annotations
@@ -21,13 +20,23 @@ from vehicle_roll_sim.nodes.recorder_topics import KNOWN_TYPES
 
 ROOT = Path(__file__).resolve().parents[1]
 LAUNCH_FILES = sorted((ROOT / "launch").glob("*.launch.py"))
-PENDING_EXECUTABLES = {"tuner_node"}  # written by the tuning work; named here already
-TOPICS = set(KNOWN_TYPES) | {"tuner/progress"}
+TOPICS = set(KNOWN_TYPES)
 
 
 def console_scripts() -> set[str]:
-    text = (ROOT / "setup.py").read_text()
-    return set(re.findall(r'"(\w+) = vehicle_roll_sim[\w.]*:main"', text))
+    """The executable names of setup.py's ``entry_points["console_scripts"]``."""
+    tree = ast.parse((ROOT / "setup.py").read_text())
+    entry_points = [k.value for call in _calls(tree, "setup") for k in call.keywords
+                    if k.arg == "entry_points"]
+    assert len(entry_points) == 1, "setup.py: one setup(entry_points=...)"
+    scripts = ast.literal_eval(entry_points[0])["console_scripts"]
+    names: set[str] = set()
+    for spec in scripts:
+        match = re.fullmatch(r"\s*([\w-]+)\s*=\s*vehicle_roll_sim[\w.]*:\w+\s*", spec)
+        assert match, f"setup.py: console script {spec!r}"
+        names.add(match.group(1))
+    assert len(names) == len(scripts), "setup.py names a console script twice"
+    return names
 
 
 def _calls(tree: ast.AST, name: str) -> list[ast.Call]:
@@ -53,7 +62,7 @@ def test_launch_file(path: Path, tmp_path: Path) -> None:
     assert "generate_launch_description" in functions
     nodes = _calls(tree, "Node")
     assert nodes, "no Node actions"
-    known = console_scripts() | PENDING_EXECUTABLES
+    known = console_scripts()
     for call in nodes:
         package = _keyword(call, "package")
         assert isinstance(package, ast.Name | ast.Constant)
@@ -82,8 +91,8 @@ def test_launch_file(path: Path, tmp_path: Path) -> None:
 
 def test_console_scripts_are_installed() -> None:
     scripts = console_scripts()
-    assert {"sim_node", "benchmark_player_node", "arb_controller_node",
-            "recorder_node"} <= scripts
+    assert {"sim_node", "benchmark_player_node", "arb_controller_node", "recorder_node",
+            "tuner_node", "vrs"} <= scripts
     exe_dir = ROOT / "install" / "vehicle_roll_sim" / "lib" / "vehicle_roll_sim"
     for name in scripts:
         assert (exe_dir / name).is_file(), f"{name} not installed (make setup)"

@@ -39,41 +39,56 @@ def steady_pitch_gradient(p: VehicleParameters) -> float:
     return -p.sprung_mass * p.cg_height / (k_theta - p.sprung_mass * GRAVITY * p.cg_height)
 
 
-@pytest.mark.parametrize("torque", [-1500.0, 1500.0])
+@pytest.mark.parametrize("torque", [-800.0, 800.0])
 def test_steady_pitch_per_longitudinal_acceleration(torque: float) -> None:
-    """A constant brake (< 0) or drive torque, below the tyres' limit: the body dives (nose
-    down, theta > 0, front springs compressed) under braking and squats under drive, by
-    theta = gradient x a_x, and the front tyres carry m_s h_cg (g theta - a_x) / L more.
+    """A constant brake (< 0) or drive torque, well below the tyres' limit: the body dives
+    (nose down, theta > 0, front springs compressed) under braking and squats under drive,
+    by theta = gradient x a_x, and the front tyres carry m_s h_cg (g theta - a_x) / L more.
 
     Drag is off so that a_x stays constant (rolling resistance is constant: the total load
-    is). The pitch mode is damped (zeta ~ 0.15, decay time 0.7 s), and the torque ramps up
-    over 1 s; after 3 s at constant torque the transient is below 1e-4 of the steady value
-    (measured 2e-6, with 1e-5 from sin(theta) ~ theta at theta ~ 0.01 rad), so 1e-4 would
-    catch a wrong stiffness, height or inertia term."""
+    is). The torque rises smoothly over 1 s; the heave-pitch transient then decays with a
+    time constant of about 1.1 s, to 3e-5 of the steady pitch after 9 s (measured), and
+    sin(theta) ~ theta adds 1e-5 at theta ~ 0.007 rad: rel=1e-4 on the pitch gradient and
+    the load transfer (a wrong stiffness, height or inertia term moves them by percent)."""
     p = PARAMS.replace(drag_area=0.0)
     dt = 2e-3
-    t = np.arange(0.0, 4.0 + dt / 2, dt)
-    inputs = InputSeries.build(t, target_speed=25.0,
-                               drive_torque=torque * np.clip(t / 1.0, 0.0, 1.0))
+    t = np.arange(0.0, 10.0 + dt / 2, dt)
+    ramp = 0.5 * (1.0 - np.cos(np.pi * np.clip(t / 1.0, 0.0, 1.0)))
+    inputs = InputSeries.build(t, target_speed=35.0 if torque < 0 else 10.0,
+                               drive_torque=torque * ramp)
     result = simulate(p, inputs)
-    late = t > 3.5
-    speed = result.channel("longitudinal_speed")
-    a_x = np.gradient(speed, dt)[late]
+    late = t > 9.0
+    a_x = np.gradient(result.channel("longitudinal_speed"), dt)[late]
     pitch = result.channel("pitch_angle")[late]
-    assert np.ptp(a_x) < 1e-6 * abs(np.mean(a_x))  # constant deceleration
+    # constant acceleration of the expected sign (the wheels roll: no lock, no spin)
+    assert np.ptp(a_x) < 1e-4 * abs(np.mean(a_x))
     assert np.sign(np.mean(a_x)) == np.sign(torque)
+    assert np.max(np.abs(result.wheel("slip_ratio")[late])) < 0.05
     np.testing.assert_allclose(pitch / a_x, steady_pitch_gradient(p), rtol=1e-4)
     # sign convention of layout.PITCH_ANGLE: > 0 nose down, i.e. under braking
     assert (np.mean(pitch) > 0.0) == (torque < 0.0)
-    front_deflection = result.wheel("suspension_deflection")[late, 0]
+    front_deflection = result.wheel("suspension_deflection")[late, :2]
     assert (np.mean(front_deflection) > 0.0) == (torque < 0.0)  # compressed under braking
     fz = result.wheel("normal_force")[late]
-    sprung_weight = p.sprung_mass * GRAVITY
-    static_front = sprung_weight * p.cg_to_rear_axle / p.wheelbase / 2 + (
-        p.unsprung_mass_front * GRAVITY)
+    static_front = (p.sprung_mass * GRAVITY * p.cg_to_rear_axle / p.wheelbase / 2
+                    + p.unsprung_mass_front * GRAVITY)
     transfer = p.sprung_mass * p.cg_height * (GRAVITY * pitch - a_x) / p.wheelbase
     np.testing.assert_allclose(fz[:, 0] + fz[:, 1] - 2 * static_front, transfer, rtol=1e-4)
-    np.testing.assert_allclose(fz.sum(axis=1), fz.sum(axis=1)[0], rtol=1e-9)
+    # the total load stays the weight (the vertical transient is left at 2e-6)
+    np.testing.assert_allclose(fz.sum(axis=1), p.total_mass * GRAVITY, rtol=1e-5)
+    # each wheel obeys J dw/dt = T_i - R Fx_i - f_rr Fz_i R, and the vehicle m a_x = sum Fx:
+    # the torque reaches the road less what decelerates the wheels. Measured residual
+    # 1.4e-5 N m against J dw/dt ~ 6 N m; before the wheel-spin update linearised the slip
+    # in the vehicle's speed too (kernel.py), the step added dt R^2 (dFx/dkappa) / v to the
+    # wheels' inertia and the residual was 2-6 N m
+    share = p.brake_front_share if torque < 0 else p.drive_front_share
+    torque_i = torque * np.array([share, share, 1 - share, 1 - share]) / 2
+    radius = p.wheel_radius
+    fx = result.wheel("longitudinal_force")[late]
+    spin = p.wheel_spin_inertia * np.gradient(result.wheel("wheel_speed"), dt, axis=0)[late]
+    np.testing.assert_allclose(spin, torque_i - radius * fx
+                               - p.rolling_resistance * fz * radius, rtol=0, atol=1e-3)
+    np.testing.assert_allclose(a_x, fx.sum(axis=1) / p.total_mass, rtol=1e-4)
 
 
 def _crossing_period(signal: np.ndarray, dt: float) -> float:

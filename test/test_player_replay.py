@@ -11,7 +11,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 from rclpy.qos import QoSProfile
-from ros_helpers import REPO_ROOT, executable_command, ros_test_node, running_node
+from ros_helpers import (
+    REPO_ROOT,
+    executable_command,
+    recorded_series,
+    ros_test_node,
+    running_node,
+    split_passes,
+)
 from std_srvs.srv import Trigger
 
 from vehicle_roll_sim.bag import (
@@ -21,8 +28,8 @@ from vehicle_roll_sim.bag import (
     iter_messages,
     stamp_of,
 )
+from vehicle_roll_sim.bench.nodes import make_input_bag
 from vehicle_roll_sim.cli import main as vrs
-from vehicle_roll_sim.nodes.bench_nodes import make_input_bag, recorded_series, split_passes
 from vehicle_roll_sim.nodes.codec import stamp_to_ns
 from vehicle_roll_sim_msgs.msg import DriverInput, RoadInput, RollState
 

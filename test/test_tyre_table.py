@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+from vehicle_roll_sim.carsim.reduction import read_vehicle_parameters
 from vehicle_roll_sim.errors import ParameterError
 from vehicle_roll_sim.physics.engine import simulate
 from vehicle_roll_sim.physics.model4 import axle_cornering_stiffness
-from vehicle_roll_sim.physics.params import VehicleParameters
+from vehicle_roll_sim.physics.params import PARAMETER_NAMES, VehicleParameters
 from vehicle_roll_sim.physics.scenarios import make_scenario
 from vehicle_roll_sim.physics.tyre import tyre_coefficients, tyre_forces
 from vehicle_roll_sim.physics.tyre_table import (
@@ -18,6 +20,7 @@ from vehicle_roll_sim.physics.tyre_table import (
     TyreTables,
     table_tyre_forces,
 )
+from vehicle_roll_sim.vehicle_file import load_vehicle_file, write_vehicle_file
 
 PARAMS = VehicleParameters()
 LOADS = np.arange(500.0, 8001.0, 500.0)
@@ -140,3 +143,33 @@ def test_bad_tables_are_refused_with_their_name() -> None:
         TyreCarpet((0.0, 0.1), (1000.0,), ((0.0,), (math.nan,)))
     with pytest.raises(ParameterError, match="friction_ratio_y"):
         TyreTables(TABLES.lateral, TABLES.longitudinal, friction_ratio_y=(0.0,) * 4)
+
+
+CARSIM = Path(__file__).resolve().parents[2] / "shared" / "carsim"
+
+
+@pytest.mark.skipif(not (CARSIM / "dlc120_dclass").is_dir(), reason="no ../shared/carsim")
+def test_carsim_carpets_are_read_with_their_hidden_zeros_and_road_friction(tmp_path: Path
+                                                                            ) -> None:
+    par = next((CARSIM / "dlc120_dclass").glob("*_echo.par"))
+    default = read_vehicle_parameters(par)
+    assert default.tyre_tables is None  # opt-in: the default vehicle is unchanged
+    vehicle = read_vehicle_parameters(par, extended=True)
+    tables = vehicle.tyre_tables
+    assert tables is not None
+    lateral = tables.lateral[0]
+    assert lateral.slip[0] == 0.0 and lateral.force[0] == (0.0,) * len(lateral.load)
+    # the file's row "1, 486, 947.74, ..." (deg, N) at the second load column, 3187.16 N
+    row = lateral.slip.index(pytest.approx(math.radians(1.0)))
+    assert lateral.load[1] == pytest.approx(3187.16)
+    assert lateral.force[row][1] == pytest.approx(947.74)
+    assert tables.friction_ratio_y == pytest.approx((0.85,) * 4)  # MU_ROAD 0.85 / MU_REF 1
+    assert vehicle.parameters["lateral_roll_coupling"] == 1.0
+    # IXX_SU 607.61 about the CG plus M_SU h^2
+    assert vehicle.parameters["roll_inertia"] > 607.61 + 1369.98 * 0.3**2
+    # through the vehicle file and back
+    path = write_vehicle_file(tmp_path / "vehicle.yaml", vehicle.parameters,
+                              known=PARAMETER_NAMES, tyre_tables=tables)
+    loaded = load_vehicle_file(path)
+    assert loaded.tyre_tables == tables
+    assert loaded.tyre_model == "table"

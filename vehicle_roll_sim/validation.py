@@ -39,6 +39,7 @@ from vehicle_roll_sim.errors import CarsimError, VrsError, VrsInputError
 from vehicle_roll_sim.physics.engine import simulate
 from vehicle_roll_sim.physics.params import PARAMETER_NAMES, VehicleParameters
 from vehicle_roll_sim.series import InputSeries
+from vehicle_roll_sim.tyre_file import tables_from_mapping
 from vehicle_roll_sim.vehicle_file import load_vehicle_file, write_vehicle_file
 
 G = 9.80665  # m/s^2 per g
@@ -378,6 +379,9 @@ def _par_vehicle(benchmark_metadata: Mapping[str, Any], source: str) -> VehicleP
             benchmark_metadata.get("vehicle_parameter_provenance", {}),
             title=title or None,
             known=frozenset(PARAMETER_NAMES),
+            tyre_tables=(tables_from_mapping(benchmark_metadata["tyre_tables"],
+                                             source="the run's .par")
+                         if benchmark_metadata.get("tyre_tables") else None),
         )
         try:
             return load_vehicle_file(path)
@@ -386,12 +390,14 @@ def _par_vehicle(benchmark_metadata: Mapping[str, Any], source: str) -> VehicleP
 
 
 def prepare_run(path: Path | str, *, vehicle: VehicleParameters | None = None,
-                vehicle_source: str | None = None) -> PreparedRun:
+                vehicle_source: str | None = None,
+                extended_physics: bool = False) -> PreparedRun:
     """Import a CarSim run (CSV, ``.vs``/``.vsb`` or run folder) and pick its vehicle:
     ``vehicle`` when given (from ``vehicle_source``), else the run's Parsfile. Raises
     :class:`~vehicle_roll_sim.errors.CarsimError` (naming the file) for a bad run or a run
     without a Parsfile when no vehicle is given."""
-    benchmark = import_carsim(path, read_parameters=vehicle is None)
+    benchmark = import_carsim(path, read_parameters=vehicle is None,
+                              extended_physics=extended_physics)
     metadata = benchmark.metadata
     provenance = metadata.get("provenance", {})
     if vehicle is not None:

@@ -25,6 +25,8 @@ import yaml
 
 from vehicle_roll_sim.errors import ParameterError
 from vehicle_roll_sim.physics.params import PARAMETER_SPECS, VehicleParameters, check_names
+from vehicle_roll_sim.physics.tyre_table import TyreTables
+from vehicle_roll_sim.tyre_file import TYRE_TABLE_KEY, read_tyre_file, write_tyre_file
 
 #: Key of the parameter files this package writes: sim_node in any namespace (rcl's
 #: wildcard syntax), so ``--params-file`` also applies to /sim0/sim_node and the like.
@@ -67,6 +69,7 @@ def write_vehicle_file(
     known: Collection[str] | None = None,
     settings: Mapping[str, str | float | int | bool] | None = None,
     header: str | None = None,
+    tyre_tables: TyreTables | None = None,
 ) -> Path:
     """Write a ROS 2 parameter file ``{node_name: {ros__parameters: {...}}}``.
 
@@ -75,9 +78,14 @@ def write_vehicle_file(
     each parameter line carries its CarSim source (keyword and raw value) as a comment and
     the rule of every reduction is listed in the header. ``settings`` (node settings such
     as ``model``) are written before the parameters. With ``known`` (the parameter names
-    the model accepts), other parameters are written as comments only.
+    the model accepts), other parameters are written as comments only. With
+    ``tyre_tables``, the tables go to ``<stem>_tyres.yaml`` beside the file, which the file
+    names as ``tyre_table_file``.
     """
     path = Path(path)
+    if tyre_tables is not None:
+        tyre_path = write_tyre_file(path.with_name(f"{path.stem}_tyres.yaml"), tyre_tables)
+        settings = {**(settings or {}), TYRE_TABLE_KEY: tyre_path.name}
     if not node_name or any(c.isspace() for c in node_name):
         raise ParameterError(f"node name {node_name!r} is not valid")
     for name, value in params.items():
@@ -249,6 +257,33 @@ def load_vehicle_file(
     values = {k: v for k, v in read_vehicle_file(path).items() if k not in NODE_SETTINGS}
     check_names(values, source=str(path))
     try:
-        return (base or VehicleParameters()).replace(**values)
+        params = (base or VehicleParameters()).replace(**values)
     except ParameterError as err:
         raise ParameterError(f"vehicle file {path}: {err}") from err
+    tyres = tyre_table_reference(path)
+    return params if tyres is None else params.with_tyre_tables(read_tyre_file(tyres))
+
+
+def tyre_table_reference(path: Path | str) -> Path | None:
+    """The tyre table file a vehicle file names (``tyre_table_file``), resolved against the
+    vehicle file's folder; None when it names none."""
+    path = Path(path)
+    try:
+        document = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        return None  # read_vehicle_file has said what is wrong with the file
+    found: list[str] = []
+
+    def visit(node: Any) -> None:
+        if isinstance(node, dict):
+            for key, value in node.items():
+                if key == TYRE_TABLE_KEY and isinstance(value, str) and value:
+                    found.append(value)
+                else:
+                    visit(value)
+
+    visit(document)
+    if not found:
+        return None
+    reference = Path(found[0])
+    return reference if reference.is_absolute() else path.parent / reference

@@ -70,14 +70,18 @@ BENCHMARKS: dict[str, Benchmark] = {b.name: b for b in (
     Benchmark("tuner_node_paper_scale", "tuner_node", "bench_tuner_node_paper_scale"),
 )}
 
+#: How far CommonRoad's peak roll may be from ours, relative: the tyre models cannot be
+#: matched exactly (:mod:`vehicle_roll_sim.bench.commonroad`).
+PEAK_ROLL_TOLERANCE = 0.10
+
 #: The targets (the issue's, and the README's Performance table): number -> (op, value).
 TARGETS: dict[str, tuple[str, float]] = {
     "rtf_14dof": (">=", 3000.0),
     "rtf_4dof": (">=", 30000.0),
     "batch_sims_per_s": (">=", 600.0),
     "ratio_vs_commonroad_mb": (">=", 100.0),
-    # CommonRoad's answer: its peak roll within this of ours (commonroad.PEAK_ROLL_TOLERANCE)
-    "commonroad_peak_roll_rel_diff": ("<=", 0.10),
+    # CommonRoad's answer checked: its peak roll within the tolerance of ours
+    "commonroad_peak_roll_rel_diff": ("<=", PEAK_ROLL_TOLERANCE),
     "carsim_import_s": ("<=", 1.0),
     "paper_scale_tune_s": ("<=", 60.0),
     "tuner_node_paper_scale_s": ("<=", 600.0),

@@ -33,9 +33,11 @@ The mapping (CommonRoad name: from ours)
                        CommonRoad uses it only to convert to other models
 ``R_w``                ``wheel_radius``
 ``I_Phi_s``            ``roll_inertia - sprung_mass roll_arm^2``: ours is about the roll
-                       axis, CommonRoad's about the sprung CG
-``I_y_s``              ``pitch_inertia - sprung_mass cg_height^2``: ours pitches about
-                       the ground, CommonRoad about the CG
+                       axis, CommonRoad's about the sprung CG (its body rolls about the
+                       roll axis through the pin joints; with ``roll_inertia`` itself the
+                       RMS roll difference grows from 0.020 to 0.034 deg)
+``I_y_s``              ``pitch_inertia``: both pitch the body about its CG with the
+                       tyres' longitudinal forces at the ground
 ``I_z``                ``yaw_inertia`` plus the unsprung masses at their corners (what
                        our yaw equation uses)
 ``I_xz_s``             0 (ours has no product of inertia)
@@ -93,6 +95,7 @@ from typing import Any
 
 import numpy as np
 
+from vehicle_roll_sim.bench import PEAK_ROLL_TOLERANCE
 from vehicle_roll_sim.bench.timing import best_of
 from vehicle_roll_sim.physics.engine import default_dt, simulate
 from vehicle_roll_sim.physics.model14 import static_tyre_loads
@@ -100,9 +103,6 @@ from vehicle_roll_sim.physics.params import VehicleParameters
 from vehicle_roll_sim.physics.tyre import cornering_stiffness, tyre_coefficients
 from vehicle_roll_sim.series import InputSeries
 
-#: How far CommonRoad's peak roll may be from ours, relative (the tyre models cannot be
-#: matched exactly; see the module docstring).
-PEAK_ROLL_TOLERANCE = 0.10
 BENCH_SPEED_KMH = 70.0
 BENCH_DURATION = 10.0  # s
 OUTPUT_STEP = 0.01  # s
@@ -177,7 +177,7 @@ def commonroad_parameters(params: VehicleParameters) -> Any:
         m_uf=2.0 * p.unsprung_mass_front, m_ur=2.0 * p.unsprung_mass_rear,
         a=a, b=b,
         I_Phi_s=p.roll_inertia - p.sprung_mass * p.roll_arm**2,
-        I_y_s=p.pitch_inertia - p.sprung_mass * p.cg_height**2,
+        I_y_s=p.pitch_inertia,
         I_z=p.yaw_inertia + float(np.sum(unsprung * (corner_x**2 + corner_y**2))),
         I_xz_s=0.0,
         K_sf=(p.spring_stiffness_fl + p.spring_stiffness_fr) / 2.0,
@@ -203,15 +203,17 @@ def commonroad_parameters(params: VehicleParameters) -> Any:
 
 
 def _peak(values: np.ndarray) -> float:
-    """The value of the largest magnitude."""
-    return float(values[int(np.argmax(np.abs(values)))])
+    """The largest magnitude."""
+    return float(np.max(np.abs(values)))
 
 
 def bench_commonroad(*, repeats: int = 5, duration: float = BENCH_DURATION
                      ) -> dict[str, float]:
     """Both models through :meth:`SineSteer.bench` at 70 km/h for ``duration`` s, timed
-    best of ``repeats`` each; peak roll (deg, our sign), their ratio and relative
-    difference, the roll correlation, the peak yaw-rate ratio and the speed ratio."""
+    best of ``repeats`` each: the peak roll angles (largest magnitude, deg), their ratio
+    (CommonRoad's over ours) and its distance from 1, the correlation of the two roll
+    traces, the ratio of the peak yaw rates, and the speed ratio (CommonRoad's wall time
+    over ours)."""
     from scipy.integrate import odeint
     from vehiclemodels.init_mb import init_mb
     from vehiclemodels.vehicle_dynamics_mb import vehicle_dynamics_mb

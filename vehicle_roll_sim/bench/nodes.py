@@ -115,9 +115,11 @@ def bench_reset_run_scenario(*, repeats: int = 50) -> dict[str, float]:
             r.parameter_values = [float(rng.uniform(30000, 60000)),
                                   float(rng.uniform(400, 900))]
             r.initial_speed = float(inputs.target_speed[0])
+            # the first calls may compile the model in the node (numba cache cold)
+            timeout = 300.0 if i < 5 else 30.0
             started = time.perf_counter()
-            assert call(reset, r).success
-            response = call(run, request)
+            assert call(reset, r, timeout).success
+            response = call(run, request, timeout)
             elapsed = time.perf_counter() - started
             assert response.success, response.message
             if i >= 5:

@@ -45,6 +45,7 @@ from vehicle_roll_sim.carsim.units import (
 )
 from vehicle_roll_sim.errors import CarsimError, ScenarioError
 from vehicle_roll_sim.series import InputSeries, RollSeries
+from vehicle_roll_sim.tyre_file import tables_to_mapping
 
 # CarSim's default output units (as its .vs files show them), used for a CSV without a
 # .vs. Zgnd_* are in m, not mm, in every CarSim export seen; AAx is in rad/s2.
@@ -258,6 +259,7 @@ def import_carsim(
     units: str | Path | Mapping[str, str] | None = None,
     par: Path | str | None = None,
     read_parameters: bool = True,
+    extended_physics: bool = False,
 ) -> Benchmark:
     """Import a CarSim run as a :class:`Benchmark` (SI units, radians).
 
@@ -286,7 +288,7 @@ def import_carsim(
     benchmark = _build(table, converter, files, vs)
     vehicle: CarsimVehicle | None = None
     if read_parameters and files.par is not None:
-        vehicle = read_vehicle_parameters(files.par)
+        vehicle = read_vehicle_parameters(files.par, extended=extended_physics)
     metadata = dict(benchmark.metadata)
     provenance = dict(metadata["provenance"])
     provenance["par_file"] = str(files.par) if files.par is not None and read_parameters else None
@@ -295,6 +297,8 @@ def import_carsim(
         provenance["par_title"] = vehicle.title
         metadata["vehicle_parameters"] = dict(vehicle.parameters)
         metadata["vehicle_parameter_provenance"] = vehicle.provenance
+        if vehicle.tyre_tables is not None:
+            metadata["tyre_tables"] = tables_to_mapping(vehicle.tyre_tables)
     provenance["import_seconds"] = round(_time.perf_counter() - started, 4)
     metadata["provenance"] = provenance
     return Benchmark(benchmark.inputs, benchmark.reference, metadata)

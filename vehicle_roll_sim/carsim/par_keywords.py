@@ -20,6 +20,9 @@ TABLE_METHODS = frozenset(
         "SPLINE_EXTRAPOLATE",
         "LINEAR_EXTRAPOLATE",
         "CARPET",
+        "2D_FROM_ZERO",
+        "2D_LINEAR",
+        "2D_SPLINE",
     }
 )
 

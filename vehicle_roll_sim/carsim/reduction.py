@@ -40,6 +40,7 @@ from vehicle_roll_sim.carsim.reduction_quantities import (
     Reducer,
     Reduction,
     attempt,
+    provenance,
 )
 from vehicle_roll_sim.carsim.reduction_suspension import (
     anti_roll_stiffness,
@@ -48,8 +49,11 @@ from vehicle_roll_sim.carsim.reduction_suspension import (
     roll_damping,
     spring,
 )
+from vehicle_roll_sim.carsim.reduction_tyres import tyre_tables
 from vehicle_roll_sim.carsim.units import ANGLE, LENGTH, Dimension
 from vehicle_roll_sim.errors import CarsimError
+from vehicle_roll_sim.physics.params import VehicleParameters
+from vehicle_roll_sim.physics.tyre_table import TyreTables
 
 _STEERING_ANGLE_SLOPE = functools.partial(
     centre_slope, window=STEERING_WINDOW_ANGLE, what="angle"
@@ -77,13 +81,18 @@ class CarsimVehicle:
     source: Path
     title: str | None = None
     vehicle: str | None = None
+    tyre_tables: TyreTables | None = None
 
 
-def vehicle_parameters(par: ParFile) -> CarsimVehicle:
+def vehicle_parameters(par: ParFile, *, extended: bool = False) -> CarsimVehicle:
     """Reduce a parsed Parsfile to our vehicle parameters (SI) with provenance.
 
     Parameters whose keywords are missing are left out (the model keeps its defaults).
     Unusable units or tables that a rule needs raise :class:`CarsimError`.
+
+    ``extended`` adds what the default vehicle leaves out (opt-in until it beats the default
+    on every shared run; README "CarSim fidelity"): the table tyres with the road's
+    friction, the parallel-axis terms of IXX_SU and IYY_SU and the lateral-roll coupling.
     """
     reduction = Reduction(Reducer(par))
     for ours, keyword, dim, si_unit in _BODY_SCALARS:
@@ -107,18 +116,57 @@ def vehicle_parameters(par: ParFile) -> CarsimVehicle:
     for axle_name, axle in AXLES:
         attempt(_roll_centre, reduction, axle_name, axle)
     calculated_roll_stiffness(reduction)
-    return CarsimVehicle(reduction.params, reduction.provenance, par.path, par.title, par.vehicle)
+    tyres = None
+    if extended:
+        _inertias_about_the_model_axes(reduction)
+        tyres = tyre_tables(par)
+    tables = None
+    if tyres is not None:
+        tables, records, rule = tyres
+        reduction.provenance["tyre_model"] = provenance(1.0, records, rule, "", par.path)
+    return CarsimVehicle(reduction.params, reduction.provenance, par.path, par.title, par.vehicle,
+                         tables)
 
 
-def read_vehicle_parameters(path: Path | str) -> CarsimVehicle:
-    """Read a Parsfile and reduce it to our vehicle parameters."""
+def _inertias_about_the_model_axes(r: Reduction) -> None:
+    """IXX_SU and IYY_SU are about the sprung-mass CG; the model rolls the body about the roll
+    axis and pitches it about the ground, so each gets its parallel-axis term, and the
+    model's lateral-roll coupling is switched on (the CG swings with the body)."""
+    params = r.params
+    if "roll_inertia" not in params or "sprung_mass" not in params:
+        return
+    defaults = VehicleParameters()
+    m_s = params["sprung_mass"]
+    h_cg = params.get("cg_height", defaults.cg_height)
+    wheelbase = params.get("wheelbase", defaults.wheelbase)
+    a = params.get("cg_to_front_axle", defaults.cg_to_front_axle)
+    rc_f = params.get("roll_centre_height_front", defaults.roll_centre_height_front)
+    rc_r = params.get("roll_centre_height_rear", defaults.roll_centre_height_rear)
+    h = h_cg - (rc_f * (wheelbase - a) + rc_r * a) / wheelbase
+    roll = r.provenance["roll_inertia"]
+    r.put("roll_inertia", params["roll_inertia"] + m_s * h * h, roll["inputs"],
+          f"IXX_SU + M_SU h^2, h = {h:.4g} m: CG height above the roll axis (H_CG_SU less the "
+          "roll centres interpolated at the CG; a roll centre the file does not give is the "
+          "model's default)", "kg m^2")
+    if "pitch_inertia" in params:
+        pitch = r.provenance["pitch_inertia"]
+        r.put("pitch_inertia", params["pitch_inertia"] + m_s * h_cg * h_cg, pitch["inputs"],
+              "IYY_SU + M_SU H_CG_SU^2 (about the ground under the CG)", "kg m^2")
+    r.put("lateral_roll_coupling", 1.0, [], "on: IXX_SU is a CarSim body's own inertia, "
+          "the CG's swing is the coupling term", "1")
+
+
+def read_vehicle_parameters(path: Path | str, *, extended: bool = False) -> CarsimVehicle:
+    """Read a Parsfile and reduce it to our vehicle parameters (``extended``: see
+    :func:`vehicle_parameters`)."""
     par = read_par(path)
-    vehicle = vehicle_parameters(par)
+    vehicle = vehicle_parameters(par, extended=extended)
     if vehicle.vehicle is None:
         name = vehicle_name_from_folder(Path(path).parent)
         if name is not None:
             vehicle = CarsimVehicle(
-                vehicle.parameters, vehicle.provenance, vehicle.source, vehicle.title, name
+                vehicle.parameters, vehicle.provenance, vehicle.source, vehicle.title, name,
+                vehicle.tyre_tables,
             )
     return vehicle
 

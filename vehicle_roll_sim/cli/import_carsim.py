@@ -19,6 +19,8 @@ from vehicle_roll_sim.bag import write_benchmark_bag
 from vehicle_roll_sim.carsim import import_carsim
 from vehicle_roll_sim.errors import BagError
 from vehicle_roll_sim.physics.params import PARAMETER_NAMES
+from vehicle_roll_sim.physics.tyre_table import TyreTables
+from vehicle_roll_sim.tyre_file import tables_from_mapping
 from vehicle_roll_sim.vehicle_file import write_vehicle_file
 
 VEHICLE_FILE_NAME = "vehicle.yaml"
@@ -50,6 +52,9 @@ def register(subparsers: Any) -> None:
         help="Parsfile to read the vehicle from (default: found beside PATH)",
     )
     parser.add_argument("--no-par", action="store_true", help="do not read vehicle parameters")
+    parser.add_argument("--extended-physics", action="store_true",
+                        help="also import the table tyres (FY/FX_TIRE_CARPET, road friction), "
+                             "the parallel-axis inertias and the lateral-roll coupling")
     parser.add_argument(
         "--node-name", default="sim_node", help="node name keying vehicle.yaml (default: sim_node)"
     )
@@ -68,6 +73,7 @@ def run(args: argparse.Namespace) -> int:
         units=args.units,
         par=args.par,
         read_parameters=not args.no_par,
+        extended_physics=args.extended_physics,
     )
     bag = write_benchmark_bag(out, benchmark, overwrite=args.overwrite)
     provenance = benchmark.metadata.get("provenance", {})
@@ -84,6 +90,7 @@ def run(args: argparse.Namespace) -> int:
             node_name=args.node_name,
             title=title or None,
             known=PARAMETER_NAMES,  # other names go to vehicle.yaml as comments
+            tyre_tables=_tyre_tables(benchmark.metadata, bag),
         )
     inputs = benchmark.inputs
     summary: dict[str, Any] = {
@@ -117,3 +124,8 @@ def run(args: argparse.Namespace) -> int:
             lines.append(f"vehicle: {summary['vehicle_parameters']} parameters -> {vehicle_file}")
         sys.stdout.write("\n".join(lines) + "\n")
     return 0
+
+
+def _tyre_tables(metadata: dict[str, Any], bag: Path) -> TyreTables | None:
+    data = metadata.get("tyre_tables")
+    return None if not data else tables_from_mapping(data, source=f"{bag} metadata")

@@ -41,6 +41,9 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--vehicle", type=Path, metavar="FILE",
                         help="vehicle file for every run (default: each run's Parsfile)")
     parser.add_argument("--model", choices=sorted(MODELS), default="14dof")
+    parser.add_argument("--extended-physics", action="store_true",
+                        help="the .par vehicle with its table tyres, parallel-axis inertias "
+                             "and lateral-roll coupling (vrs import-carsim --extended-physics)")
     parser.add_argument("--out", type=Path, metavar="DIR",
                         help="write an overlay PNG per run and validation.json here")
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
@@ -65,7 +68,8 @@ def run(args: argparse.Namespace) -> int:
     for path in args.runs:
         prepared.append(validation.prepare_run(
             path, vehicle=vehicle,
-            vehicle_source=str(args.vehicle) if args.vehicle is not None else None))
+            vehicle_source=str(args.vehicle) if args.vehicle is not None else None,
+            extended_physics=args.extended_physics))
     results = []
     for item in prepared:
         _log(f"vrs validate: {item.name}: simulating {item.inputs.duration:.2f} s ({args.model}, "

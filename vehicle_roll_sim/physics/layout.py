@@ -144,7 +144,8 @@ K_SPEED_GAIN = 47
 K_MAX_DRIVE = 48
 K_MAX_BRAKE = 49
 K_TYRE_MODEL = 50  # 0: Magic Formula (the tyre block), 1: table tyre (the table block)
-K_TYRE = 51  # Magic Formula tyre block
+K_LATERAL_ROLL_COUPLING = 51  # 1: m a_y - m_s h phi'' = sum Fy
+K_TYRE = 52  # Magic Formula tyre block
 N_COEFFICIENTS = K_TYRE + N_TYRE_COEFFICIENTS
 #: A table-tyre vehicle's table block (tyre_table.TyreTables.packed) follows at N_COEFFICIENTS.
 K_TYRE_TABLE = N_COEFFICIENTS

@@ -93,6 +93,7 @@ from vehicle_roll_sim.physics.layout import (
     K_DAMPER,
     K_DRAG,
     K_DRIVE_FRONT,
+    K_LATERAL_ROLL_COUPLING,
     K_MAX_BRAKE,
     K_MAX_DRIVE,
     K_PITCH_INERTIA,
@@ -193,6 +194,7 @@ def coefficients(params: VehicleParameters) -> np.ndarray:
     kc[K_MAX_DRIVE] = p.max_drive_torque
     kc[K_MAX_BRAKE] = p.max_brake_torque
     kc[K_TYRE:K_TYRE + N_TYRE_COEFFICIENTS] = tyre_coefficients(p)
+    kc[K_LATERAL_ROLL_COUPLING] = p.lateral_roll_coupling
     if p.tyre_tables is not None:
         kc[K_TYRE_MODEL] = 1.0
         kc = np.concatenate([kc, p.tyre_tables.packed()])
@@ -353,7 +355,6 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
     a_x = (sum_fx - drag) / m
     a_y = sum_fy / m
     acc[LONGITUDINAL_SPEED] = a_x + v * r
-    acc[LATERAL_SPEED] = a_y - u * r
     acc[YAW_RATE] = yaw_moment / kc[K_YAW_INERTIA]
 
     # suspension, bars and the unsprung masses
@@ -403,9 +404,17 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
     h = kc[K_ROLL_ARM]
     h_cg = kc[K_CG_HEIGHT]
     acc[HEAVE_RATE] = heave_force / m_s
-    roll_acc = (roll_moment + m_s * h * a_y + m_s * 9.81 * h * math.sin(phi)
-                + bar_f + bar_r) / kc[K_ROLL_INERTIA]
+    roll_other = roll_moment + m_s * 9.81 * h * math.sin(phi) + bar_f + bar_r
+    if kc[K_LATERAL_ROLL_COUPLING] > 0.5:
+        # the sprung CG, h above the roll axis, swings out by -h phi: m a_y - m_s h phi'' =
+        # sum Fy and I phi'' = M + m_s h a_y, solved together
+        roll_acc = ((roll_other + m_s * h * a_y)
+                    / (kc[K_ROLL_INERTIA] - m_s * m_s * h * h / m))
+        a_y += m_s * h * roll_acc / m
+    else:
+        roll_acc = (roll_other + m_s * h * a_y) / kc[K_ROLL_INERTIA]
     acc[ROLL_RATE] = roll_acc
+    acc[LATERAL_SPEED] = a_y - u * r
     acc[PITCH_RATE] = (pitch_moment - m_s * h_cg * a_x
                        + m_s * 9.81 * h_cg * math.sin(theta)) / kc[K_PITCH_INERTIA]
 

@@ -86,10 +86,14 @@ class VehicleParameters:
                                    1.0, 500.0, carsim="M_US(2) / 2 (incl. M_TIRE)",
                                    source=_ASSUMED)
     roll_inertia: float = _p(700.0, "kg m^2", "roll moment of inertia of the sprung mass "
-                             "about its roll axis (paper I_r)", 10.0, 100000.0,
-                             carsim="IXX_SU", source=_T1)
-    pitch_inertia: float = _p(1800.0, "kg m^2", "pitch moment of inertia of the sprung mass",
-                              10.0, 200000.0, carsim="IYY_SU", source=_ASSUMED)
+                             "about the roll axis (paper I_r; CarSim's IXX_SU is about the "
+                             "sprung-mass CG: the importer adds M_SU h^2)", 10.0, 100000.0,
+                             carsim="IXX_SU + M_SU h^2", source=_T1)
+    pitch_inertia: float = _p(1800.0, "kg m^2", "pitch moment of inertia of the sprung mass "
+                              "about the pitch axis at the ground (CarSim's IYY_SU is about the "
+                              "CG: the importer adds M_SU H_CG_SU^2)",
+                              10.0, 200000.0, carsim="IYY_SU + M_SU H_CG_SU^2",
+                              source=_ASSUMED)
     yaw_inertia: float = _p(2000.0, "kg m^2", "yaw moment of inertia of the sprung mass "
                             "(the unsprung masses are added at their corners)", 10.0,
                             200000.0, carsim="IZZ_SU", source=_ASSUMED)
@@ -197,6 +201,12 @@ class VehicleParameters:
     roll_gravity_4dof: float = _p(0.0, "1", "1 adds the gravity term m g h phi to the "
                                   "4-DOF roll equation (eq 7/15 omit it; PAPER-NOTES)",
                                   0.0, 1.0, source="PAPER-NOTES decision")
+    # --- 14-DOF model options ----------------------------------------------------------------
+    lateral_roll_coupling: float = _p(0.0, "1", "1 couples the sprung mass's roll to the "
+                                      "lateral motion (m a_y - m_s h phi'' = sum Fy; the CG "
+                                      "swings with the body), 0 is the paper's model (off)",
+                                      0.0, 1.0, source="physics option (imported CarSim "
+                                      "vehicles set 1)")
     # --- table tyre (not a scalar parameter: no spec, not tunable) ------------------------
     #: CarSim force carpets per wheel; None runs the Magic Formula (the ``tyre_*`` scalars).
     #: With tables the Magic Formula parameters are unused.
@@ -206,6 +216,15 @@ class VehicleParameters:
         for spec in PARAMETER_SPECS.values():
             value = getattr(self, spec.name)
             _check_value(spec, value)
+        if self.lateral_roll_coupling > 0.5:
+            # about the roll axis the inertia holds the CG's m_s h^2, which the coupled
+            # lateral motion partly cancels: what is left must stay positive
+            coupled = self.sprung_mass**2 * self.roll_arm**2 / self.total_mass
+            if self.roll_inertia <= coupled:
+                raise ParameterError(
+                    f"parameter 'roll_inertia' = {self.roll_inertia:g} kg m^2 must exceed "
+                    f"m_s^2 h^2 / m = {coupled:g} kg m^2 with lateral_roll_coupling = 1 "
+                    "(it is about the roll axis: IXX about the CG plus m_s h^2)")
         if self.cg_to_front_axle >= self.wheelbase:
             raise ParameterError(
                 f"parameter 'cg_to_front_axle' = {self.cg_to_front_axle:g} m must be less "
