@@ -153,3 +153,15 @@ def test_node_benchmark_through_real_processes(capsys: pytest.CaptureFixture[str
     assert 0.0 < results["reset_run_scenario_best_ms"] <= results[
         "reset_run_scenario_median_ms"] <= results["reset_run_scenario_p95_ms"] < 5000.0
     _check_targets(results, table, {"node_reset_run_scenario"})
+
+
+def test_reduced_run_gives_no_verdict(capsys: pytest.CaptureFixture[str]) -> None:
+    """A shorter workload (--generations, --duration) is measured, but not judged
+    against a target set for the full one."""
+    results, table = _bench(capsys, "--only", "paper_scale_tuning", "--generations", "2")
+    assert results["generations"] == 2 and results["evaluations"] == 60
+    assert results["simulations"] == 120 and results["simulations_per_s"] > 1.0
+    verdict = results["targets"]["paper_scale_tune_s"]
+    assert verdict["value"] == results["paper_scale_tune_s"] > 0.0
+    assert verdict["meets"] is None and "reduced" in verdict["note"]
+    assert "paper_scale_tune_s" in table and "reduced run" in table

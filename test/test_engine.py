@@ -8,7 +8,7 @@ import pytest
 from vehicle_roll_sim.errors import ScenarioError, SimulationDiverged
 from vehicle_roll_sim.physics.engine import Stepper, sample_inputs, simulate, simulate_batch
 from vehicle_roll_sim.physics.layout import N_INPUTS
-from vehicle_roll_sim.physics.params import VehicleParameters
+from vehicle_roll_sim.physics.params import GRAVITY, VehicleParameters
 from vehicle_roll_sim.physics.scenarios import bump_road, make_scenario
 from vehicle_roll_sim.series import InputSeries
 
@@ -78,22 +78,39 @@ def test_drive_torque_input_bypasses_the_speed_controller() -> None:
     assert held.channel("longitudinal_speed")[-1] == pytest.approx(20.0, abs=0.05)
 
 
-def test_active_roll_moment_shifts_roll_by_the_roll_stiffness() -> None:
-    """A constant active moment M between body and axles on a straight run: the body rolls
-    by M / (K_s - m_s g h), K_s the suspension roll stiffness (springs k t^2 / 2 plus the
-    bars) of both axles. The axles' reactions cancel on the tyres, so the tyre stiffness
-    only enters through the small gravity share."""
+@pytest.mark.parametrize("front_share", [0.5, 1.0])
+def test_active_roll_moment_shifts_roll_by_the_roll_stiffness(front_share: float) -> None:
+    """A constant active moment M (split A_f, A_r) between body and axles on a straight run.
+    Per axle, the suspension (springs k t^2 / 2 plus the bar, K_s) acts between body and
+    axle, the tyres (K_t = k_t t^2 / 2) between axle and ground; the axle carries A_i less
+    K_s (phi - phi_axle) onto its tyres, and the body's gravity moment m_s g h phi goes to
+    the ground through both. That gives phi = sum A_i K_t / (K_t + K_s,i) / (sum K_ser,i
+    - m_s g h), K_ser the series stiffness. Within 0.05 % (measured 0.021 %: the rolling
+    resistance of the more loaded side turns the car a little, 4e-5 rad/s, and that lateral
+    acceleration rolls it by 2e-4 more; at rest the formula holds to 3e-6). The estimate
+    M / (sum K_s - m_s g h), which leaves the tyres out, is 1.2 % off."""
     p = PARAMS
     t = np.linspace(0.0, 6.0, 601)
     moment = 2000.0
     result = simulate(p, InputSeries.build(t, target_speed=15.0),
-                      roll_moment_front=moment / 2, roll_moment_rear=moment / 2)
+                      roll_moment_front=moment * front_share,
+                      roll_moment_rear=moment * (1 - front_share))
     share = p.roll_stiffness_front_share
-    k_suspension = (p.spring_stiffness_fl * p.track_front**2 / 2 + p.roll_stiffness * share
-                    + p.spring_stiffness_rl * p.track_rear**2 / 2
-                    + p.roll_stiffness * (1 - share))
-    expected = moment / (k_suspension - p.sprung_mass * 9.81 * p.roll_arm)
-    assert np.mean(result.roll_angle[-50:]) == pytest.approx(expected, rel=0.05)
+    numerator, k_series, k_suspension = 0.0, 0.0, 0.0
+    for spring, track, bar, active in (
+            (p.spring_stiffness_fl, p.track_front, p.roll_stiffness * share,
+             moment * front_share),
+            (p.spring_stiffness_rl, p.track_rear, p.roll_stiffness * (1 - share),
+             moment * (1 - front_share))):
+        k_s = spring * track**2 / 2 + bar
+        k_t = p.tyre_vertical_stiffness * track**2 / 2
+        numerator += active * k_t / (k_t + k_s)
+        k_series += k_s * k_t / (k_s + k_t)
+        k_suspension += k_s
+    gravity = p.sprung_mass * GRAVITY * p.roll_arm
+    roll = np.mean(result.roll_angle[-50:])
+    assert roll == pytest.approx(numerator / (k_series - gravity), rel=5e-4)
+    assert roll == pytest.approx(moment / (k_suspension - gravity), rel=0.02)
 
 
 def test_stepper_matches_simulate() -> None:

@@ -42,8 +42,10 @@ STEADY_REL = 1e-9
 def reference_axle_cornering_stiffness(p: VehicleParameters) -> tuple[float, float]:
     """C_f, C_r from the static loads and the tyre's load law (two tyres per axle), N/rad."""
     sprung_weight = p.sprung_mass * GRAVITY
-    load_front = sprung_weight * p.cg_to_rear_axle / p.wheelbase / 2 + p.unsprung_mass_front * GRAVITY
-    load_rear = sprung_weight * p.cg_to_front_axle / p.wheelbase / 2 + p.unsprung_mass_rear * GRAVITY
+    load_front = (sprung_weight * p.cg_to_rear_axle / p.wheelbase / 2
+                  + p.unsprung_mass_front * GRAVITY)
+    load_rear = (sprung_weight * p.cg_to_front_axle / p.wheelbase / 2
+                 + p.unsprung_mass_rear * GRAVITY)
 
     def law(fz: float) -> float:
         return math.sin(2.0 * math.atan(fz / (p.tyre_cornering_stiffness_peak_load

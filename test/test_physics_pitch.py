@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 import pytest
+from test_physics import crossing_period
 
 from vehicle_roll_sim.physics.engine import simulate
 from vehicle_roll_sim.physics.params import GRAVITY, VehicleParameters
@@ -91,15 +92,6 @@ def test_steady_pitch_per_longitudinal_acceleration(torque: float) -> None:
     np.testing.assert_allclose(a_x, fx.sum(axis=1) / p.total_mass, rtol=1e-4)
 
 
-def _crossing_period(signal: np.ndarray, dt: float) -> float:
-    """Mean period from the zero crossings (linearly interpolated) of a zero-mean signal."""
-    signal = signal - np.mean(signal)
-    i = np.nonzero(np.diff(np.signbit(signal)))[0]
-    assert i.size >= 6, "no oscillation to measure"
-    crossings = (i + signal[i] / (signal[i] - signal[i + 1])) * dt
-    return float(2.0 * (crossings[-1] - crossings[0]) / (crossings.size - 1))
-
-
 def test_pitch_natural_frequency() -> None:
     """A vehicle symmetric fore and aft (a = b, equal springs and unsprung masses), lightly
     damped, at rest: the front road steps up and the rear road down, which excites pitch and
@@ -133,9 +125,9 @@ def test_pitch_natural_frequency() -> None:
     # remove the wheel-hop ripple (12 Hz) with a moving average over one of its periods
     window = int(round(1.0 / (math.sqrt(omega2[1]) / (2 * math.pi)) / dt))
     smooth = np.convolve(pitch - np.mean(pitch), np.ones(window) / window, "valid")
-    assert 1.0 / _crossing_period(smooth, dt) == pytest.approx(f_pitch, rel=5e-4)
-    # the quasi-static estimate (springs in series with the tyres) is within 2 %
+    assert 1.0 / crossing_period(smooth, dt) == pytest.approx(f_pitch, rel=5e-4)
+    # the quasi-static estimate (springs in series with the tyres) is within 0.5 % (0.13 %)
     k_series = k * k_t / (k + k_t)
     quasi_static = math.sqrt((4 * a * a * k_series - m_s * GRAVITY * h) / inertia) / (2 * math.pi)
-    assert f_pitch == pytest.approx(quasi_static, rel=0.02)
+    assert f_pitch == pytest.approx(quasi_static, rel=5e-3)
     assert 0.8 < f_pitch < 2.5  # a passenger car's pitch frequency

@@ -15,7 +15,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pytest
 
 from vehicle_roll_sim.physics.engine import simulate
 from vehicle_roll_sim.physics.params import GRAVITY, VehicleParameters
@@ -49,17 +48,20 @@ def peak_slip(p: VehicleParameters, fz: np.ndarray) -> np.ndarray:
 
 
 def test_hard_brake_locks_the_wheels() -> None:
-    """The largest brake torque (8000 N m, 65 % front) from 90 km/h on a straight road: each
-    wheel's share exceeds what its tyre can carry (R mu Fz ~ 1.2-1.4 kN m front), so all four
-    lock within 0.1 s and stay locked: wheel speed 0 (the brakes do not spin a wheel
-    backwards), slip ratio -1, and the force is the sliding value of the tyre at the load it
-    carries (rel=1e-9: the outputs fall on the steps, so only rounding separates the
-    kernel's tyre from the formula above). On the way the force reaches the friction limit
-    (sampled every 2 ms while the slip sweeps past the peak: within 2 %, measured 0.6 %)."""
+    """The largest brake torque (8000 N m, 65 % front) from 90 km/h on a straight road:
+    each wheel's share is about twice what its tyre can carry (2.6 kN m per front wheel
+    against R mu Fz ~ 1.3 kN m, 1.4 kN m per rear wheel against ~0.6), so all four lock (the
+    fronts after 0.05 s, the rears after 0.1 s) and stay locked: wheel speed 0 (the brakes do
+    not spin a wheel backwards), slip ratio -1, and the force is the sliding value of the
+    tyre at the load it carries (rel=1e-9: the outputs fall on the steps, so only rounding
+    separates the kernel's tyre from the formula above). On the way the force reaches the
+    friction limit (sampled every 2 ms while the slip sweeps past the peak: within 1 %,
+    measured 0.4 %)."""
     p = PARAMS
     assert p.tyre_longitudinal_curvature == 0.0  # peak_slip assumes E = 0
     t = np.arange(0.0, 1.5 + DT / 2, DT)
-    result = simulate(p, InputSeries.build(t, target_speed=25.0, drive_torque=-p.max_brake_torque))
+    result = simulate(p, InputSeries.build(t, target_speed=25.0,
+                                           drive_torque=-p.max_brake_torque))
     locked = t > 0.2
     wheel_speed = result.wheel("wheel_speed")
     kappa = result.wheel("slip_ratio")
@@ -81,7 +83,7 @@ def test_hard_brake_locks_the_wheels() -> None:
     lockup = t <= 0.2
     ratio = -fx[lockup] / friction_limit(p, fz[lockup])
     assert np.all(ratio <= 1.0 + 1e-9)
-    np.testing.assert_allclose(np.max(ratio, axis=0), 1.0, atol=0.02)
+    np.testing.assert_allclose(np.max(ratio, axis=0), 1.0, atol=0.01)
     # braking on four locked wheels: the vehicle decelerates by the sliding forces (plus
     # drag), and the body dives (pitch > 0 nose down, the front tyres loaded)
     a_x = np.gradient(speed, DT)[locked][1:-1]
@@ -98,10 +100,13 @@ def test_excess_drive_torque_spins_the_driven_wheels() -> None:
     gets 1500 N m, about 1.5 times what its tyre can carry (R mu Fz ~ 1.0 kN m), so the
     front wheels spin up: the slip passes the peak and keeps growing, the force follows the
     tyre's curve past its peak (rel=1e-9, as above), never above the friction limit and
-    through it on the way (within 2 %). The rear wheels, undriven, roll (|slip| ~ 1e-3: the
-    rolling resistance and their own spin-up). Every wheel obeys J dw/dt = T - R Fx -
-    f_rr Fz R: the excess torque goes into the front wheels' spin (central differences of
-    a smooth spin-up: within 1e-3 of the front torque)."""
+    through it on the way (within 1 %, measured 0.12 %). The rear wheels, undriven, roll
+    (|slip| ~ 1e-3: the rolling resistance and their own spin-up). Every wheel obeys
+    J dw/dt = T - R Fx - f_rr Fz R: the excess torque goes into the front wheels' spin.
+    Within 5e-3 of the front torque: the linearly implicit spin update (secant slip
+    stiffness, stable past the peak) is first order in the step; with the slip growing by
+    0.07 per step it leaves 3.5 N m of 1500 at 2 ms (measured; 0.34 N m at 0.2 ms), the
+    rear wheels 0.02 N m."""
     p = PARAMS
     assert p.drive_front_share == 1.0 and p.tyre_longitudinal_curvature == 0.0
     t = np.arange(0.0, 1.0 + DT / 2, DT)
@@ -118,13 +123,13 @@ def test_excess_drive_torque_spins_the_driven_wheels() -> None:
                                                        kappa[spinning, front]), rtol=1e-9)
     ratio = fx[:, front] / friction_limit(p, fz[:, front])
     assert np.all(ratio <= 1.0 + 1e-9)
-    np.testing.assert_allclose(np.max(ratio, axis=0), 1.0, atol=0.02)
+    np.testing.assert_allclose(np.max(ratio, axis=0), 1.0, atol=0.01)
     assert np.all(np.abs(kappa[spinning, 2:]) < 2e-3)
     torque = np.array([0.5, 0.5, 0.0, 0.0]) * p.max_drive_torque
     spin = p.wheel_spin_inertia * np.gradient(result.wheel("wheel_speed"), DT, axis=0)
     expected = torque - p.wheel_radius * fx - p.rolling_resistance * fz * p.wheel_radius
     np.testing.assert_allclose(spin[spinning][1:-1], expected[spinning][1:-1], rtol=0,
-                               atol=1e-3 * torque[0])
+                               atol=5e-3 * torque[0])
     # the vehicle accelerates by the tyre forces and squats (pitch < 0)
     assert np.all(result.channel("pitch_angle")[spinning] < 0.0)
     assert np.all(fx[spinning].sum(axis=1) < friction_limit(p, fz[spinning, front]).sum(axis=1))

@@ -14,7 +14,8 @@ models get
 * the same speed control: 70 km/h held by ``a = k_v (v_target - v_x)`` with our
   ``speed_controller_gain`` k_v as CommonRoad's acceleration input; ours adds its drag and
   rolling-resistance feed-forward (CommonRoad has neither);
-* the same output grid (10 ms over 10 s) and the same best-of-N timing.
+* the same output grid (10 ms over 10 s) and the same best-of-N timing, the two
+  timed in turns.
 
 CommonRoad's answer is checked: its peak roll angle against ours (CommonRoad's roll
 angle is positive with the left side down, ours, REP 103, with the right side down, so
@@ -95,8 +96,8 @@ from typing import Any
 
 import numpy as np
 
-from vehicle_roll_sim.bench import PEAK_ROLL_TOLERANCE
-from vehicle_roll_sim.bench.timing import best_of
+from vehicle_roll_sim.bench.targets import PEAK_ROLL_TOLERANCE
+from vehicle_roll_sim.bench.timing import wall_time
 from vehicle_roll_sim.physics.engine import default_dt, simulate
 from vehicle_roll_sim.physics.model14 import static_tyre_loads
 from vehicle_roll_sim.physics.params import VehicleParameters
@@ -207,13 +208,13 @@ def _peak(values: np.ndarray) -> float:
     return float(np.max(np.abs(values)))
 
 
-def bench_commonroad(*, repeats: int = 5, duration: float = BENCH_DURATION
+def bench_commonroad(*, repeats: int = 10, duration: float = BENCH_DURATION
                      ) -> dict[str, float]:
     """Both models through :meth:`SineSteer.bench` at 70 km/h for ``duration`` s, timed
-    best of ``repeats`` each: the peak roll angles (largest magnitude, deg), their ratio
-    (CommonRoad's over ours) and its distance from 1, the correlation of the two roll
-    traces, the ratio of the peak yaw rates, and the speed ratio (CommonRoad's wall time
-    over ours)."""
+    best of ``repeats`` each (taken in turns): the peak roll angles (largest magnitude,
+    deg), their ratio (CommonRoad's over ours) and its distance from 1, the correlation
+    of the two roll traces, the ratio of the peak yaw rates, and the speed ratio
+    (CommonRoad's wall time over ours)."""
     from scipy.integrate import odeint
     from vehiclemodels.init_mb import init_mb
     from vehiclemodels.vehicle_dynamics_mb import vehicle_dynamics_mb
@@ -240,8 +241,12 @@ def bench_commonroad(*, repeats: int = 5, duration: float = BENCH_DURATION
 
     theirs_states, info = odeint(rhs, x0, t, full_output=True)
     ours = simulate(params, inputs, output_time=t)  # also the warm-up (numba)
-    theirs_wall = best_of(repeats, lambda: odeint(rhs, x0, t))
-    ours_wall = best_of(repeats, lambda: simulate(params, inputs, output_time=t))
+    # alternately, so that both meet the same load of a shared machine
+    walls = [(wall_time(lambda: odeint(rhs, x0, t)),
+              wall_time(lambda: simulate(params, inputs, output_time=t)))
+             for _ in range(max(1, repeats))]
+    theirs_wall = min(w[0] for w in walls)
+    ours_wall = min(w[1] for w in walls)
 
     ours_roll = ours.roll_angle
     theirs_roll = -theirs_states[:, 6]  # CommonRoad: positive with the left side down

@@ -59,7 +59,7 @@ def _table(results: dict[str, Any]) -> str:
     lines = [f"  {key:<{width}}  {_shown(value)}" for key, value in numbers.items()]
     lines.append("targets:")
     for key, t in targets.items():
-        verdict = {True: "met", False: "NOT met", None: "not run"}[t["meets"]]
+        verdict = {True: "met", False: "NOT met", None: t.get("note", "not run")}[t["meets"]]
         value = "-" if t["value"] is None else _shown(t["value"])
         lines.append(f"  {key:<{width}}  {value:>10}  target {t['op']} {t['target']:g}: "
                      f"{verdict}")

@@ -26,7 +26,6 @@ from vehicle_roll_sim.physics.engine import check_dt, check_model, default_dt
 from vehicle_roll_sim.physics.params import PARAMETER_SPECS, VehicleParameters, check_names
 from vehicle_roll_sim.series import InputSeries, RollSeries
 from vehicle_roll_sim.tuning.objectives import (
-    DIVERGED_OBJECTIVE,
     ObjectiveSettings,
     objective_values,
     rms,
@@ -78,10 +77,6 @@ class DesignVariable:
         object.__setattr__(self, "lower", lower)
         object.__setattr__(self, "upper", upper)
         object.__setattr__(self, "initial", initial)
-
-    @property
-    def unit(self) -> str:
-        return PARAMETER_SPECS[self.name].unit
 
 
 @dataclass(frozen=True)
@@ -312,11 +307,6 @@ class TuningSetup:
                      series(rate_ride, n_r, failed=roll_ride is None))
         f = self.objectives_from_batch(handling, ride, *rates)[0]
         return float(f[0]), float(f[1])
-
-    @staticmethod
-    def failed_objectives(n: int = 1) -> np.ndarray:
-        """Objectives of designs that could not be simulated at all."""
-        return np.full((n, 2), DIVERGED_OBJECTIVE)
 
     def describe(self) -> dict[str, Any]:
         """What defines the problem (checkpoint compatibility; the result files)."""
