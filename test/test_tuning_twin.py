@@ -14,7 +14,7 @@ The problem is :func:`~vehicle_roll_sim.tuning.twin.identification_setup` (docs/
   constant 20 km/h (3 s, no speed-up phase), sampled every 10 ms, with seeded Gaussian noise
   of 1 % of each test's RMS roll angle added to the reference;
 * budget: population 60 x 200 generations = 12,000 designs = 24,000 simulations of 6 s and
-  3 s (2 ms step); about 25 s on two cores shared with other work. (Population 40 needed
+  3 s (2 ms step); 20-25 s on two idle cores, about 60 s on a busy machine. (Population 40 needed
   300 generations and still missed once in six seeds; 60 x 200 recovered all three
   quantities within 0.6 % for each of six seeds.)
 

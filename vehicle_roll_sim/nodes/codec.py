@@ -179,11 +179,6 @@ class Codec:
                 out.extend(float(v) for v in value)
         return tuple(out)
 
-    def message(self, stamp_ns: int, values: Sequence[float], frame_id: str = "") -> Any:
-        """A message object with these values (tests, slow paths)."""
-        return deserialize_message(self.encoder(frame_id).encode(stamp_ns, values),
-                                   self.msg_type)
-
     def encoder(self, frame_id: str = "") -> Encoder:
         return Encoder(self, frame_id)
 
