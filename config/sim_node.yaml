@@ -63,3 +63,4 @@
     max_drive_torque: 3000.0
     max_brake_torque: 8000.0
     roll_gravity_4dof: 0.0
+    lateral_roll_coupling: 0.0  # 1: the sprung CG swings with the roll (CarSim --extended-physics)

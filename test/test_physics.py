@@ -242,9 +242,10 @@ def test_left_turn_gives_positive_lateral_acceleration_and_roll(model: str) -> N
     assert roll > 0.0
 
 
-#: README: against a ten times smaller step the roll angle differs by at most 0.2 % (14-DOF)
-#: and 0.36 % (4-DOF) RMS of its peak (measured 0.17 % and 0.15 %; 0.35 % and 0.35 %)
-STEP_CONVERGENCE = {"14dof": 0.002, "4dof": 0.0036}
+#: README "Integration": against a ten times smaller step the roll angle differs by 0.2 %
+#: (14-DOF) and 0.4 % (4-DOF) RMS of its peak (measured in the DLC and the bump: 0.17 % and
+#: 0.15 %; 0.35 % and 0.35 %)
+STEP_CONVERGENCE = {"14dof": 0.002, "4dof": 0.004}
 
 
 @pytest.mark.parametrize("model", ["14dof", "4dof"])

@@ -24,7 +24,7 @@ rosbag2_bagfile_information:
       1.65, "tyre_longitudinal_curvature": 0.0, "rolling_resistance": 0.012, "steering_ratio":
       16.0, "drag_area": 0.65, "drive_front_share": 1.0, "brake_front_share": 0.65,
       "speed_controller_gain": 2.0, "max_drive_torque": 3000.0, "max_brake_torque":
-      8000.0, "roll_gravity_4dof": 0.0}'
+      8000.0, "roll_gravity_4dof": 0.0, "lateral_roll_coupling": 0.0}'
   duration:
     nanoseconds: 10000000000
   files:

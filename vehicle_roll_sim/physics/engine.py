@@ -363,6 +363,7 @@ class Stepper:
         self.dt = check_dt(default_dt(model) if dt is None else dt)
         self.params = params
         self._kc = coefficients(params, model)
+        self._initial_speed = initial_speed
         self._x = initial_state(params, model, initial_speed)
         self._prev_ch = np.zeros(N_CHANNELS)
         self._k = 0  # step whose state self._x is
@@ -401,6 +402,10 @@ class Stepper:
             rows = self._row_last * (1.0 - w) + row * w
         else:
             rows = np.broadcast_to(row, (grid.size, N_INPUTS)).copy()
+        if base == 0:
+            # no step taken yet: rest on the road of the first rows, as simulate() starts
+            self._x = initial_state(self.params, self.model, self._initial_speed,
+                                    *_road_start(rows, self.dt))
         out = np.empty((1, N_CHANNELS))
         out_time = np.array([t - base * self.dt])
         kernel.advance(self._code, self._kc, self._x, rows, self.dt, 0, k_stop - base,
