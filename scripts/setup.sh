@@ -129,7 +129,8 @@ step_venv() {
         rm -rf "$VENV"
         run_logged "$PYTHON -m venv .venv" "$VENV_LOG" "$PYTHON" -m venv "$VENV"
     fi
-    for file in requirements.txt requirements-dev.txt; do
+    # the benchmark's peer (CommonRoad) too, so the tests check its comparison
+    for file in requirements.txt requirements-dev.txt requirements-bench.txt; do
         [ -f "$file" ] && args+=(-r "$file")
     done
     [ -f requirements-lock.txt ] && args+=(-c requirements-lock.txt)
