@@ -16,6 +16,7 @@
     publish_clock: false
     frame_id: base_link
     initial_speed: 0.0
+    tyre_table_file: ""  # table tyres (vrs import-carsim --extended-physics); "": Magic Formula
     use_sim_time: false
     sprung_mass: 1100.0
     unsprung_mass_front: 40.0

@@ -18,6 +18,7 @@ import pytest
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import DescribeParameters, GetParameters, ListParameters, SetParameters
+from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from ros_helpers import (
     REPO_ROOT,
@@ -396,3 +397,41 @@ def test_bad_start_parameters_exit_with_one_line(override: str, named: str,
     lines = [line for line in proc.log_text().splitlines() if "error" in line.lower()]
     assert lines and named in lines[-1], proc.log_text()
     assert "Traceback" not in proc.log_text()
+
+
+def test_table_tyres_from_a_tyre_file(ros_domain_id: int, node_log_dir: Path,
+                                      tmp_path: Path) -> None:
+    """tyre_table_file: the node runs the table tyre, ~/reset keeps it, a bad file is refused
+    with the node's previous tyres kept."""
+    from test_tyre_table import TABLES  # the Magic Formula tabulated (a table that differs)
+
+    from vehicle_roll_sim.tyre_file import write_tyre_file
+
+    stiffer = VehicleParameters().replace(tyre_cornering_stiffness=90000.0)
+    path = write_tyre_file(tmp_path / "tyres.yaml", TABLES)
+    with running_node(_sim("lockstep", f"tyre_table_file:={path}",
+                           "tyre_cornering_stiffness:=90000.0"),
+                      domain_id=ros_domain_id, log_dir=node_log_dir,
+                      ready="sim_node ready"), ros_test_node(domain_id=ros_domain_id) as rt:
+        inputs = make_scenario("slc", VehicleParameters(), speed_kmh=70.0)
+        speed = float(inputs.target_speed[0])
+        assert _reset(rt, [], [], speed=speed).success
+        run = rt.node.create_client(RunScenario, "/sim_node/run_scenario")
+        response = rt.call(run, _scenario_request(inputs))
+        assert response.success, response.message
+        expected = simulate(stiffer.with_tyre_tables(TABLES), inputs, initial_speed=speed)
+        magic = simulate(stiffer, inputs, initial_speed=speed)
+        np.testing.assert_allclose(np.array(response.roll_angle), expected.roll_angle,
+                                   rtol=0.0, atol=1e-9)
+        # the tables, not the (stiffer) Magic Formula scalars, drive it
+        assert np.max(np.abs(expected.roll_angle - magic.roll_angle)) > 1e-4
+        setter = rt.node.create_client(SetParameters, "/sim_node/set_parameters")
+        bad = SetParameters.Request()
+        bad.parameters = [Parameter("tyre_table_file", value=str(tmp_path / "none.yaml")
+                                    ).to_parameter_msg()]
+        result = rt.call(setter, bad).results[0]
+        assert not result.successful and "none.yaml" in result.reason
+        assert _reset(rt, [], [], speed=speed).success
+        again = rt.call(run, _scenario_request(inputs))
+        np.testing.assert_allclose(np.array(again.roll_angle), expected.roll_angle,
+                                   rtol=0.0, atol=1e-9)

@@ -1,6 +1,11 @@
 """Time series that drive the models (:class:`InputSeries`) and that describe the body's
 roll response (:class:`RollSeries`). Arrays of one series share its time axis (s, strictly
 increasing); SI units and radians throughout.
+
+The series are the messages of ``vehicle_roll_sim_msgs`` laid out as columns, and this is the
+one place the core names their fields: :data:`DRIVER_INPUT_FIELDS` (DriverInput),
+:data:`ROAD_INPUT_FIELDS` (RoadInput) and :data:`ROLL_FIELDS` (RollState), each in the order
+of the ``.msg`` file after its header (``test_series.py`` checks them against the files).
 """
 
 from __future__ import annotations
@@ -11,11 +16,6 @@ from typing import Any
 import numpy as np
 
 from vehicle_roll_sim.errors import ScenarioError
-
-ROLL_FIELDS: tuple[str, ...] = (
-    "roll_angle", "roll_rate", "roll_acceleration", "lateral_acceleration", "yaw_rate",
-    "sideslip_angle", "longitudinal_speed", "lateral_speed", "heave", "pitch_angle",
-)
 
 
 def _as_time(name: str, values: Any) -> np.ndarray:
@@ -58,14 +58,12 @@ class InputSeries:
         time = _as_time("inputs", self.time)
         n = time.size
         object.__setattr__(self, "time", time)
-        for name, finite in (("steering_wheel_angle", True), ("road_wheel_angle_fl", False),
-                             ("road_wheel_angle_fr", False), ("target_speed", True),
-                             ("drive_torque", False)):
+        for name in DRIVER_INPUT_FIELDS:
             object.__setattr__(self, name, _as_column("inputs", name, getattr(self, name), n,
-                                                      finite=finite))
+                                                      finite=name not in NAN_MEANS_UNSET))
         object.__setattr__(self, "road_height", _as_column(
             "inputs", "road_height", self.road_height, n, finite=True, shape=(n, 4)))
-        for name in ("road_wheel_angle_fl", "road_wheel_angle_fr", "drive_torque"):
+        for name in NAN_MEANS_UNSET:
             if np.any(np.isinf(getattr(self, name))):
                 raise ScenarioError(f"inputs.{name} has an infinite value (NaN means unset)")
 
@@ -111,6 +109,17 @@ class InputSeries:
             drive_torque=self.drive_torque, road_height=self.road_height[:, [1, 0, 3, 2]])
 
 
+#: DriverInput's fields after the header, in order: one array of :class:`InputSeries` each.
+DRIVER_INPUT_FIELDS: tuple[str, ...] = tuple(
+    f.name for f in fields(InputSeries) if f.name not in ("time", "road_height"))
+#: The DriverInput fields where NaN means "not given" (the model derives the value).
+NAN_MEANS_UNSET: tuple[str, ...] = ("road_wheel_angle_fl", "road_wheel_angle_fr", "drive_torque")
+#: RoadInput's field after the header: ``float64[4] height``, one row of
+#: :attr:`InputSeries.road_height` (FL FR RL RR).
+ROAD_HEIGHT_FIELD = "height"
+ROAD_INPUT_FIELDS: tuple[str, ...] = (ROAD_HEIGHT_FIELD,)
+
+
 @dataclass(frozen=True)
 class RollSeries:
     """Body roll response (the RollState fields); NaN where a source lacks a field."""
@@ -145,3 +154,7 @@ class RollSeries:
         columns = {name: np.broadcast_to(np.asarray(values.get(name, np.nan), dtype=np.float64),
                                          t.shape).copy() for name in ROLL_FIELDS}
         return cls(time=t, **columns)
+
+
+#: RollState's fields after the header, in order: one array of :class:`RollSeries` each.
+ROLL_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(RollSeries) if f.name != "time")

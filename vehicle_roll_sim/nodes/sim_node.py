@@ -50,7 +50,7 @@ import functools
 import math
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from rcl_interfaces.msg import SetParametersResult
@@ -81,6 +81,8 @@ from vehicle_roll_sim.physics.engine import (
     simulate,
 )
 from vehicle_roll_sim.physics.params import PARAMETER_NAMES, PARAMETER_SPECS, VehicleParameters
+from vehicle_roll_sim.physics.tyre_table import TyreTables
+from vehicle_roll_sim.tyre_file import TYRE_TABLE_KEY, read_tyre_file
 from vehicle_roll_sim_msgs.msg import (
     AntiRollBarCommand,
     DriverInput,
@@ -150,6 +152,12 @@ def reset_problem(request: Any, model: str, current: dict[str, float]
     return problem, candidate
 
 
+def load_tyre_tables(path: str) -> TyreTables | None:
+    """The table tyres of ``tyre_table_file`` (None for an empty name); ParameterError
+    naming the file and the problem."""
+    return read_tyre_file(path) if path else None
+
+
 class SimNode(Node):
     """The simulator; see the module docstring for topics, modes and parameters."""
 
@@ -170,7 +178,8 @@ class SimNode(Node):
                                  self._mode)
         if problem:
             raise ParameterError(problem)
-        self._params = prm.check_vehicle(self._vehicle_values)
+        self._tyre_tables = load_tyre_tables(str(self.get_parameter(TYRE_TABLE_KEY).value))
+        self._params = self._vehicle(self._vehicle_values)
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
         self._roll_pub = self.create_publisher(RollState, "roll_state", OUTPUT_QOS)
@@ -248,6 +257,10 @@ class SimNode(Node):
             "stamp (lockstep)", read_only=True))
         self.declare_parameter("frame_id", "base_link", prm.string_descriptor(
             "frame_id of the published headers"))
+        self.declare_parameter(TYRE_TABLE_KEY, "", prm.string_descriptor(
+            "table tyre file (vrs import-carsim --extended-physics writes one beside "
+            "vehicle.yaml); absolute, or relative to the working directory; empty: the "
+            "Magic Formula"))
         self.declare_parameter("initial_speed", 0.0, prm.double_descriptor(
             "speed of the equilibrium a reset starts from [m/s] (realtime mode and "
             "~/run_scenario; a lockstep run starts at its first target speed)",
@@ -262,6 +275,9 @@ class SimNode(Node):
         return Stepper(self._params, model=self._model, dt=self._dt,
                        initial_speed=initial_speed)
 
+    def _vehicle(self, values: Mapping[str, float]) -> VehicleParameters:
+        return prm.check_vehicle(values).with_tyre_tables(self._tyre_tables)
+
     def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
         changes = prm.values_of(parameters)
         vehicle = dict(self._vehicle_values)
@@ -272,11 +288,15 @@ class SimNode(Node):
         problem = check_settings(model, dt, speed, self._mode)
         if problem:
             return prm.refuse(problem)
+        tables = self._tyre_tables
         try:
-            prm.check_vehicle(vehicle)
+            if TYRE_TABLE_KEY in changes:
+                tables = load_tyre_tables(str(changes[TYRE_TABLE_KEY]))
+            prm.check_vehicle(vehicle).with_tyre_tables(tables)
         except ParameterError as err:
             return prm.refuse(str(err))
         self._vehicle_values = vehicle
+        self._tyre_tables = tables  # in force from the next ~/reset
         if "frame_id" in changes:
             self._outputs.set_frame_id(str(changes["frame_id"]))
         return prm.accept()
@@ -365,7 +385,7 @@ class SimNode(Node):
         params = self._params
         if not problem:
             try:
-                params = prm.check_vehicle(candidate)
+                params = self._vehicle(candidate)
             except ParameterError as err:
                 problem = str(err)
         if problem:
