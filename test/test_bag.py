@@ -16,20 +16,15 @@ from vehicle_roll_sim.bag import (
     DRIVER_INPUT_TOPIC,
     ROAD_INPUT_TOPIC,
     ROLL_STATE_TOPIC,
-    ROLL_STATE_TYPE,
     Benchmark,
-    bag_topics,
     benchmark_messages,
-    iter_messages,
-    make_typestore,
-    read_bag_metadata,
     read_benchmark_bag,
-    stamp_of,
     write_benchmark_bag,
-    write_messages,
 )
 from vehicle_roll_sim.errors import BagError
-from vehicle_roll_sim.series import ROLL_FIELDS, InputSeries, RollSeries
+from vehicle_roll_sim.msg_types import ROLL_STATE_TYPE, make_typestore, stamp_of
+from vehicle_roll_sim.rosbag_io import bag_topics, iter_messages, read_bag_metadata, write_messages
+from vehicle_roll_sim.series import DRIVER_INPUT_FIELDS, ROLL_FIELDS, InputSeries, RollSeries
 
 
 def make_benchmark(n: int = 41, dt: float = 0.025) -> Benchmark:
@@ -77,14 +72,7 @@ def test_round_trip_values_and_metadata(bag: Path) -> None:
     back = read_benchmark_bag(bag)
     np.testing.assert_allclose(back.inputs.time, original.inputs.time, atol=1e-9, rtol=0)
     np.testing.assert_allclose(back.reference.time, original.reference.time, atol=1e-9, rtol=0)
-    for name in (
-        "steering_wheel_angle",
-        "road_wheel_angle_fl",
-        "road_wheel_angle_fr",
-        "target_speed",
-        "drive_torque",
-        "road_height",
-    ):
+    for name in (*DRIVER_INPUT_FIELDS, "road_height"):
         assert_same(getattr(back.inputs, name), getattr(original.inputs, name))
     for name in ROLL_FIELDS:
         assert_same(getattr(back.reference, name), getattr(original.reference, name))

@@ -26,7 +26,7 @@ from vehicle_roll_sim.bench import (
 from vehicle_roll_sim.cli import main as vrs
 from vehicle_roll_sim.physics.params import VehicleParameters
 
-QUICK = ["machine_reference", "real_time_factor", "batch", "carsim_import"]
+QUICK = ["machine_reference", "real_time_factor", "table_tyre", "batch", "carsim_import"]
 
 
 def _bench(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[dict[str, Any], str]:
@@ -76,6 +76,12 @@ def test_quick_selection_numbers_are_sane(capsys: pytest.CaptureFixture[str]) ->
             10.0 / (results[f"wall_per_run_{model}_ms"] / 1e3), rel=1e-9)
     assert results["rtf_4dof"] > results["rtf_14dof"]  # the 4-DOF model is the cheap one
     assert results["batch_sims_per_s"] > 1.0
+    assert results["batch_sims_per_s_table"] > 1.0
+    # the table tyre, timed in turns with the Magic Formula kernel
+    assert results["rtf_14dof_table"] > 10.0
+    assert results["rtf_14dof_table_ratio"] == pytest.approx(
+        results["rtf_14dof_table"] / results["rtf_14dof_mf"], rel=1e-9)
+    assert 0.05 < results["rtf_14dof_table_ratio"] < 5.0
     assert results["batch_threads"] >= 1.0
     if math.isfinite(results["carsim_import_s"]):
         assert 0.0 < results["carsim_import_s"] < 30.0

@@ -25,7 +25,7 @@ from vehicle_roll_sim.carsim import (
     read_vsb,
 )
 from vehicle_roll_sim.errors import CarsimError
-from vehicle_roll_sim.series import ROLL_FIELDS
+from vehicle_roll_sim.series import DRIVER_INPUT_FIELDS, ROLL_FIELDS
 
 CARSIM = Path(__file__).resolve().parents[2] / "shared" / "carsim"
 RUNS = (
@@ -39,13 +39,8 @@ DLC_CSV = CARSIM / "export_csv_dlc120_cclass" / "LastRun.csv"
 WIDE_CSV = CARSIM / "vhf_rough_road_accel" / "2023-11-28_10.45.17.csv"
 
 needs_carsim = pytest.mark.skipif(not CARSIM.is_dir(), reason="../shared/carsim not present")
-INPUT_FIELDS = (
-    "steering_wheel_angle",
-    "road_wheel_angle_fl",
-    "road_wheel_angle_fr",
-    "target_speed",
-    "road_height",
-)
+# drive_torque is NaN in every import (CarSim has no such channel): not compared.
+INPUT_FIELDS = (*(f for f in DRIVER_INPUT_FIELDS if f != "drive_torque"), "road_height")
 
 
 def run_dir(name: str) -> Path:

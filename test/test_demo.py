@@ -17,8 +17,10 @@ from typing import Any
 import numpy as np
 import pytest
 
-from vehicle_roll_sim.bag import iter_messages, read_benchmark_bag, stamp_of
+from vehicle_roll_sim.bag import read_benchmark_bag
+from vehicle_roll_sim.msg_types import stamp_of
 from vehicle_roll_sim.physics.engine import simulate
+from vehicle_roll_sim.rosbag_io import iter_messages
 from vehicle_roll_sim.tuning.objectives import rms
 from vehicle_roll_sim.tuning.results import read_pareto_csv
 from vehicle_roll_sim.vehicle_file import load_vehicle_file

@@ -17,8 +17,9 @@ from rclpy.qos import QoSProfile
 from ros_helpers import REPO_ROOT, executable_command, module_command, ros_test_node, running_node
 from sensor_msgs.msg import Imu
 
-from vehicle_roll_sim.bag import iter_messages, stamp_of
+from vehicle_roll_sim.msg_types import stamp_of
 from vehicle_roll_sim.nodes.codec import ns_to_stamp
+from vehicle_roll_sim.rosbag_io import iter_messages
 from vehicle_roll_sim_msgs.msg import RollState
 
 QOS = QoSProfile(depth=1000)

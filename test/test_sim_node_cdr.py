@@ -13,6 +13,8 @@ import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 
 from vehicle_roll_sim import bag as bagio
+from vehicle_roll_sim import rosbag_io
+from vehicle_roll_sim.msg_types import stamp_of
 from vehicle_roll_sim.nodes import benchmark_player_node as player
 from vehicle_roll_sim.nodes import codec
 from vehicle_roll_sim.nodes import conversions as conv
@@ -162,7 +164,7 @@ def test_scenario_request_round_trip() -> None:
 def test_player_publishes_the_bags_own_bytes() -> None:
     samples = player.load_samples(BAG)
     raw = {(topic, codec.Codec.stamp(data)): data
-           for topic, _t, _type, data in bagio.iter_raw_messages(BAG)}
+           for topic, _t, _type, data in rosbag_io.iter_raw_messages(BAG)}
     keys = {"driver_input": bagio.DRIVER_INPUT_TOPIC, "road_input": bagio.ROAD_INPUT_TOPIC,
             "benchmark/roll_state": bagio.ROLL_STATE_TOPIC}
     assert sum(len(s.messages) for s in samples) == len(raw)
@@ -179,8 +181,8 @@ def test_player_re_encodes_another_layout(monkeypatch: pytest.MonkeyPatch) -> No
     monkeypatch.setattr(codec.Codec, "is_exact", lambda self, data: False)
     samples = player.load_samples(BAG)
     monkeypatch.undo()
-    decoded = {bagio.stamp_of(m): m for _t, _l, m in
-               bagio.iter_messages(BAG, [bagio.DRIVER_INPUT_TOPIC])}
+    decoded = {stamp_of(m): m for _t, _l, m in
+               rosbag_io.iter_messages(BAG, [bagio.DRIVER_INPUT_TOPIC])}
     for sample in samples[:50]:
         data = dict(sample.messages)["driver_input"]
         assert codec.DRIVER_INPUT.is_exact(data)

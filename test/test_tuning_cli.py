@@ -18,10 +18,10 @@ from vehicle_roll_sim.bag import (
     Benchmark,
     benchmark_messages,
     write_benchmark_bag,
-    write_messages,
 )
 from vehicle_roll_sim.cli import main
 from vehicle_roll_sim.physics.params import PAPER_DESIGN_VARIABLES, VehicleParameters
+from vehicle_roll_sim.rosbag_io import write_messages
 from vehicle_roll_sim.tuning.config import load_tuning_config
 from vehicle_roll_sim.tuning.twin import PAPER_BOUNDS, PAPER_TABLE3, twin_case
 from vehicle_roll_sim.vehicle_file import load_vehicle_file

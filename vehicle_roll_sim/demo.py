@@ -211,8 +211,10 @@ def replay_difference(recording: Path, bag: Path, vehicle: Path, *, topic: str
     """The recorded roll angle against ``engine.simulate`` on the bag's inputs."""
     import numpy as np
 
-    from vehicle_roll_sim.bag import iter_messages, read_benchmark_bag, stamp_of
+    from vehicle_roll_sim.bag import read_benchmark_bag
+    from vehicle_roll_sim.msg_types import stamp_of
     from vehicle_roll_sim.physics.engine import simulate
+    from vehicle_roll_sim.rosbag_io import iter_messages
     from vehicle_roll_sim.vehicle_file import load_vehicle_file
 
     benchmark = read_benchmark_bag(bag)

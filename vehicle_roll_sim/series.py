@@ -5,7 +5,8 @@ increasing); SI units and radians throughout.
 The series are the messages of ``vehicle_roll_sim_msgs`` laid out as columns, and this is the
 one place the core names their fields: :data:`DRIVER_INPUT_FIELDS` (DriverInput),
 :data:`ROAD_INPUT_FIELDS` (RoadInput) and :data:`ROLL_FIELDS` (RollState), each in the order
-of the ``.msg`` file after its header (``test_series.py`` checks them against the files).
+of its ``.msg`` file after the header (``test/test_msg_fields.py`` checks them against the
+files).
 """
 
 from __future__ import annotations

@@ -14,18 +14,21 @@ from typing import Any
 
 import numpy as np
 
-from vehicle_roll_sim.bag import (
+from vehicle_roll_sim.msg_types import (
     DRIVER_INPUT_TYPE,
-    FRAME_ID,
     MSG_PACKAGE,
     ROAD_INPUT_TYPE,
     ROLL_STATE_TYPE,
+    driver_input_message,
+    make_header,
     make_typestore,
-    write_messages,
+    road_input_message,
+    roll_state_message,
 )
 from vehicle_roll_sim.physics.engine import SimulationResult
 from vehicle_roll_sim.physics.layout import WHEEL_STATE_CHANNELS
 from vehicle_roll_sim.physics.params import VehicleParameters
+from vehicle_roll_sim.rosbag_io import write_messages
 from vehicle_roll_sim.series import ROLL_FIELDS, InputSeries
 
 WHEEL_STATES_TYPE = f"{MSG_PACKAGE}/msg/WheelStates"
@@ -37,22 +40,10 @@ SIMULATION_TOPICS: dict[str, str] = {
 }
 
 
-def _stamp(store: Any, time_s: float) -> tuple[int, Any]:
-    stamp_ns = int(round(time_s * 1e9))
-    sec, nanosec = divmod(stamp_ns, 1_000_000_000)
-    header = store.types["std_msgs/msg/Header"](
-        stamp=store.types["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec),
-        frame_id=FRAME_ID)
-    return stamp_ns, header
-
-
 def simulation_messages(result: SimulationResult, inputs: InputSeries
                         ) -> Iterator[tuple[str, int, Any]]:
     """Inputs and outputs of a run in log-time order (inputs first at equal stamps)."""
     store = make_typestore()
-    driver_type = store.types[DRIVER_INPUT_TYPE]
-    road_type = store.types[ROAD_INPUT_TYPE]
-    state_type = store.types[ROLL_STATE_TYPE]
     wheel_type = store.types[WHEEL_STATES_TYPE]
     events = [(float(t), 0, i) for i, t in enumerate(inputs.time)]
     events += [(float(t), 1, j) for j, t in enumerate(result.time)]
@@ -60,20 +51,13 @@ def simulation_messages(result: SimulationResult, inputs: InputSeries
     roll = {name: result.channel(name) for name in ROLL_FIELDS}
     wheels = {name: result.wheel(name) for name in WHEEL_STATE_CHANNELS}
     for time_s, kind, index in events:
-        stamp_ns, header = _stamp(store, time_s)
+        stamp_ns = int(round(time_s * 1e9))
+        header = make_header(store, stamp_ns)
         if kind == 0:
-            yield "/driver_input", stamp_ns, driver_type(
-                header=header,
-                steering_wheel_angle=float(inputs.steering_wheel_angle[index]),
-                road_wheel_angle_fl=float(inputs.road_wheel_angle_fl[index]),
-                road_wheel_angle_fr=float(inputs.road_wheel_angle_fr[index]),
-                target_speed=float(inputs.target_speed[index]),
-                drive_torque=float(inputs.drive_torque[index]))
-            yield "/road_input", stamp_ns, road_type(
-                header=header, height=np.array(inputs.road_height[index], dtype=np.float64))
+            yield "/driver_input", stamp_ns, driver_input_message(store, header, inputs, index)
+            yield "/road_input", stamp_ns, road_input_message(store, header, inputs, index)
         else:
-            yield "/roll_state", stamp_ns, state_type(
-                header=header, **{name: float(values[index]) for name, values in roll.items()})
+            yield "/roll_state", stamp_ns, roll_state_message(store, header, roll, index)
             yield "/wheel_states", stamp_ns, wheel_type(
                 header=header,
                 **{name: np.array(values[index], dtype=np.float64)

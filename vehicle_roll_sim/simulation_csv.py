@@ -13,25 +13,20 @@ from pathlib import Path
 import numpy as np
 
 from vehicle_roll_sim.physics.engine import SimulationResult
-from vehicle_roll_sim.series import ROLL_FIELDS, InputSeries
+from vehicle_roll_sim.series import DRIVER_INPUT_FIELDS, ROLL_FIELDS, InputSeries
 
-#: The input columns, in the order they follow the RollState fields.
+_WHEELS = ("fl", "fr", "rl", "rr")
+#: The input columns, in the order they follow the RollState fields: the DriverInput
+#: fields, then the road height under each wheel.
 INPUT_COLUMNS: tuple[str, ...] = (
-    "steering_wheel_angle", "road_wheel_angle_fl", "road_wheel_angle_fr", "target_speed",
-    "drive_torque", "road_height_fl", "road_height_fr", "road_height_rl", "road_height_rr",
+    *DRIVER_INPUT_FIELDS, *(f"road_height_{wheel}" for wheel in _WHEELS),
 )
 
 
 def input_columns(inputs: InputSeries, time: np.ndarray) -> dict[str, np.ndarray]:
     """The inputs resampled on ``time`` (linear interpolation), by CSV column name."""
-    columns = {
-        "steering_wheel_angle": inputs.steering_wheel_angle,
-        "road_wheel_angle_fl": inputs.road_wheel_angle_fl,
-        "road_wheel_angle_fr": inputs.road_wheel_angle_fr,
-        "target_speed": inputs.target_speed,
-        "drive_torque": inputs.drive_torque,
-    }
-    for i, wheel in enumerate(("fl", "fr", "rl", "rr")):
+    columns = {name: getattr(inputs, name) for name in DRIVER_INPUT_FIELDS}
+    for i, wheel in enumerate(_WHEELS):
         columns[f"road_height_{wheel}"] = inputs.road_height[:, i]
     return {name: np.interp(time, inputs.time, columns[name]) for name in INPUT_COLUMNS}
 

@@ -11,7 +11,7 @@ module                 benchmarks
 =====================  =============================================================
 ``targets``            the targets and their verdicts
 ``timing``             ``machine_reference``; the best-of-N timing all of them use
-``physics``            ``real_time_factor``, ``batch``
+``physics``            ``real_time_factor``, ``table_tyre``, ``batch``
 ``commonroad``         ``commonroad``: ours against CommonRoad's multi-body model
 ``carsim``             ``carsim_import``
 ``tuning``             ``paper_scale_tuning`` (in process)
@@ -72,6 +72,7 @@ class Benchmark:
 BENCHMARKS: dict[str, Benchmark] = {b.name: b for b in (
     Benchmark("machine_reference", "timing", "bench_machine_reference"),
     Benchmark("real_time_factor", "physics", "bench_real_time_factor"),
+    Benchmark("table_tyre", "physics", "bench_table_tyre"),
     Benchmark("batch", "physics", "bench_batch"),
     Benchmark("commonroad", "commonroad", "bench_commonroad"),
     Benchmark("carsim_import", "carsim", "bench_carsim_import"),

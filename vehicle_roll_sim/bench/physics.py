@@ -6,9 +6,13 @@ import numba as nb
 import numpy as np
 
 from vehicle_roll_sim.bench.timing import best_of
+from vehicle_roll_sim.carsim.reduction import read_vehicle_parameters
+from vehicle_roll_sim.paths import shared_carsim_dir
 from vehicle_roll_sim.physics.engine import simulate, simulate_batch
 from vehicle_roll_sim.physics.params import VehicleParameters
 from vehicle_roll_sim.physics.scenarios import make_scenario
+from vehicle_roll_sim.physics.tyre import tyre_coefficients, tyre_forces
+from vehicle_roll_sim.physics.tyre_table import TyreCarpet, TyreTables
 from vehicle_roll_sim.series import InputSeries
 
 BENCH_SPEED_KMH = 70.0
@@ -37,6 +41,55 @@ def bench_real_time_factor(*, repeats: int = 20) -> dict[str, float]:
     return out
 
 
+def bench_tyre_tables() -> tuple[TyreTables, str]:
+    """The table tyres the table benchmarks run: the C-Class's carpets (52 x 8 lateral per
+    wheel) when ../shared/carsim is there, else the package's Magic Formula tabulated on a
+    grid of the same kind."""
+    shared = shared_carsim_dir()
+    par = None if shared is None else next(
+        (shared / "export_csv_dlc120_cclass").glob("*_echo.par"), None)
+    if par is not None:
+        tables = read_vehicle_parameters(par, extended=True).tyre_tables
+        if tables is not None:
+            return tables, "C-Class FY/FX_TIRE_CARPET"
+    tc = np.array(tyre_coefficients(VehicleParameters()))
+    loads = np.linspace(1600.0, 12800.0, 8)
+    alpha = np.radians(np.linspace(0.0, 26.0, 53))
+    kappa = np.linspace(0.0, 1.0, 41)
+    fy = [[tyre_forces(tc, 0, fz, 0.0, a)[1] for fz in loads] for a in alpha]
+    fx = [[tyre_forces(tc, 0, fz, k, 0.0)[0] for fz in loads] for k in kappa]
+    lateral = TyreCarpet.from_arrays(alpha, loads, fy)
+    longitudinal = TyreCarpet.from_arrays(kappa, loads, fx)
+    return TyreTables((lateral,) * 4, (longitudinal,) * 4), "tabulated Magic Formula"
+
+
+def bench_table_tyre(*, repeats: int = 20) -> dict[str, float | str]:
+    """The 14-DOF with table tyres against the Magic Formula kernel, timed in turns (so both
+    see the same machine load): ``rtf_14dof_table / rtf_14dof_mf`` is the cost ratio."""
+    params = VehicleParameters()
+    tables, source = bench_tyre_tables()
+    table_params = params.with_tyre_tables(tables)
+    inputs = bench_inputs(params)
+
+    def magic() -> None:
+        simulate(params, inputs)
+
+    def table() -> None:
+        simulate(table_params, inputs)
+
+    magic()
+    table()  # warm-up
+    walls_mf: list[float] = []
+    walls_table: list[float] = []
+    for _ in range(max(1, repeats)):
+        walls_mf.append(best_of(1, magic))
+        walls_table.append(best_of(1, table))
+    rtf_mf = BENCH_DURATION / min(walls_mf)
+    rtf_table = BENCH_DURATION / min(walls_table)
+    return {"rtf_14dof_mf": rtf_mf, "rtf_14dof_table": rtf_table,
+            "rtf_14dof_table_ratio": rtf_table / rtf_mf, "table_tyre_source": source}
+
+
 def bench_batch(*, n_sets: int = 120, repeats: int = 5) -> dict[str, float]:
     """10 s 14-DOF runs per second on all cores (one scenario, varied parameters)."""
     base = VehicleParameters()
@@ -52,4 +105,14 @@ def bench_batch(*, n_sets: int = 120, repeats: int = 5) -> dict[str, float]:
         assert bool(result.ok.all())
 
     wall = best_of(repeats, once)
-    return {"batch_sims_per_s": n_sets / wall, "batch_threads": float(nb.get_num_threads())}
+    tables, _ = bench_tyre_tables()
+    table_sets = [p.with_tyre_tables(tables) for p in sets]
+    simulate_batch(table_sets[:4], inputs)  # warm-up
+
+    def once_table() -> None:
+        result = simulate_batch(table_sets, inputs)
+        assert bool(result.ok.all())
+
+    wall_table = best_of(repeats, once_table)
+    return {"batch_sims_per_s": n_sets / wall, "batch_sims_per_s_table": n_sets / wall_table,
+            "batch_threads": float(nb.get_num_threads())}

@@ -15,6 +15,7 @@ TARGETS: dict[str, tuple[str, float]] = {
     "rtf_14dof": (">=", 3000.0),
     "rtf_4dof": (">=", 30000.0),
     "batch_sims_per_s": (">=", 600.0),
+    "rtf_14dof_table_ratio": (">=", 0.67),  # issue 11: tables cost at most 1.5x the MF
     "ratio_vs_commonroad_mb": (">=", 100.0),
     # CommonRoad's answer checked: its peak roll within the tolerance of ours
     "commonroad_peak_roll_rel_diff": ("<=", PEAK_ROLL_TOLERANCE),
@@ -31,7 +32,8 @@ TARGETS: dict[str, tuple[str, float]] = {
 #: Which benchmark produces each target's number.
 TARGET_BENCHMARKS: dict[str, str] = {
     "rtf_14dof": "real_time_factor", "rtf_4dof": "real_time_factor",
-    "batch_sims_per_s": "batch", "ratio_vs_commonroad_mb": "commonroad",
+    "batch_sims_per_s": "batch", "rtf_14dof_table_ratio": "table_tyre",
+    "ratio_vs_commonroad_mb": "commonroad",
     "commonroad_peak_roll_rel_diff": "commonroad", "carsim_import_s": "carsim_import",
     "paper_scale_tune_s": "paper_scale_tuning",
     "tuner_node_paper_scale_s": "tuner_node_paper_scale",

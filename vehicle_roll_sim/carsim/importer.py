@@ -457,14 +457,10 @@ def _build(
         notes["road_height"] = "Zgnd_* not in the file: flat road (0)"
 
     try:
-        inputs = InputSeries(
-            time=time,
-            steering_wheel_angle=steering,
-            road_wheel_angle_fl=road_wheel["road_wheel_angle_fl"],
-            road_wheel_angle_fr=road_wheel["road_wheel_angle_fr"],
-            target_speed=speed,
-            drive_torque=np.full(n, np.nan),
-            road_height=road,
+        # No drive torque channel: NaN, the speed controller follows target_speed.
+        inputs = InputSeries.build(
+            time, steering_wheel_angle=steering, target_speed=speed, road_height=road,
+            **road_wheel,
         )
         reference_series = RollSeries.build(time, **reference)
     except ScenarioError as err:

@@ -52,7 +52,9 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
 
 from vehicle_roll_sim import bag as bagio
+from vehicle_roll_sim import rosbag_io
 from vehicle_roll_sim.errors import BagError
+from vehicle_roll_sim.msg_types import stamp_of
 from vehicle_roll_sim.nodes import codec
 from vehicle_roll_sim.nodes import parameters as prm
 from vehicle_roll_sim.nodes.publishing import publish_reliably
@@ -90,9 +92,9 @@ _ORDER = {key: i for i, (key, _codec) in enumerate(_TOPICS.values())}
 def _recoded(path: str | Path, topics: list[str]) -> Iterator[tuple[str, int, bytes]]:
     """(topic, stamp, bytes) of ``topics`` decoded with the bag's own definition and
     encoded with ours (a bag written with another version of the messages)."""
-    for topic, _log_time, decoded in bagio.iter_messages(path, topics):
+    for topic, _log_time, decoded in rosbag_io.iter_messages(path, topics):
         _key, fields = _TOPICS[topic]
-        stamp = bagio.stamp_of(decoded)
+        stamp = stamp_of(decoded)
         try:
             values = fields.values_of(decoded)
         except (AttributeError, TypeError, ValueError) as err:
@@ -106,14 +108,14 @@ def load_samples(path: str | Path) -> list[Sample]:
     """The bag's messages as serialized bytes, grouped by header stamp, road before driver
     before reference. The bag's own CDR bytes are published as they are when they have
     exactly our message layout (the usual case); otherwise they are re-encoded."""
-    present = bagio.bag_topics(path)
+    present = rosbag_io.bag_topics(path)
     if bagio.DRIVER_INPUT_TOPIC not in present:
         raise BagError(f"{path}: no {bagio.DRIVER_INPUT_TOPIC} topic; topics present: "
                        + (", ".join(sorted(present)) or "none"))
     topics = [t for t in bagio.BENCHMARK_TOPICS if t in present]
     messages: list[tuple[str, int, bytes]] = []
     recode: set[str] = set()
-    for topic, _log_time, msgtype, raw in bagio.iter_raw_messages(path, topics):
+    for topic, _log_time, msgtype, raw in rosbag_io.iter_raw_messages(path, topics):
         stamp = codec.Codec.stamp(raw)
         if (stamp is None or msgtype != bagio.BENCHMARK_TOPICS[topic]
                 or not _TOPICS[topic][1].is_exact(raw)):

@@ -3,7 +3,7 @@ available from the PyPI wheels): ``vrs record`` and the ``recorder_node`` execut
 
 Each topic is subscribed with ``raw=True`` (the CDR bytes as they came over DDS, reliable,
 keep last 1000) and written unchanged with rosbags' rosbag2 writer; the connection's
-message definition comes from :func:`vehicle_roll_sim.bag.make_typestore` (our types plus
+message definition comes from :func:`vehicle_roll_sim.msg_types.make_typestore` (our types plus
 rosbags' built-in ROS 2 types such as ``sensor_msgs/msg/Imu``). The log time of a message
 is its reception time on the node's clock. The result reads back with rosbags, the mcap
 library and ``ros2 bag play``.
@@ -33,11 +33,12 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
-from vehicle_roll_sim.bag import BAG_VERSION, make_typestore
 from vehicle_roll_sim.errors import BagError
+from vehicle_roll_sim.msg_types import make_typestore
 from vehicle_roll_sim.nodes import parameters as prm
 from vehicle_roll_sim.nodes.recorder_topics import DEFAULT_TOPICS, KNOWN_TYPES
 from vehicle_roll_sim.nodes.spin import ros_session, run_node
+from vehicle_roll_sim.rosbag_io import BAG_VERSION
 
 NODE_NAME = "recorder_node"
 RECORD_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,

@@ -225,18 +225,24 @@ def _column_force(tb: np.ndarray, o: int, j: int, slip: float) -> float:
 
 
 @nb.njit(cache=True, inline="always")
-def _carpet_force(tb: np.ndarray, o: int, fz: float, slip: float) -> float:
-    j0, j1, w0, w1 = _load_weights(tb, o, fz)
+def _carpet_force_at(tb: np.ndarray, o: int, j0: int, j1: int, w0: float, w1: float,
+                     slip: float) -> float:
+    """Force at a slip for a load given by its columns and weights (:func:`_load_weights`)."""
     return w0 * _column_force(tb, o, j0, slip) + w1 * _column_force(tb, o, j1, slip)
 
 
 @nb.njit(cache=True, inline="always")
-def _carpet_peak_slip(tb: np.ndarray, o: int, fz: float) -> float:
-    """Slip of the pure-slip force peak at a load (interpolated between columns, > 0)."""
+def _carpet_force(tb: np.ndarray, o: int, fz: float, slip: float) -> float:
+    j0, j1, w0, w1 = _load_weights(tb, o, fz)
+    return _carpet_force_at(tb, o, j0, j1, w0, w1, slip)
+
+
+@nb.njit(cache=True, inline="always")
+def _peak_slip_at(tb: np.ndarray, o: int, j0: int, j1: int, w1: float) -> float:
+    """Slip of the pure-slip force peak (interpolated between the load columns, > 0)."""
     n_slip = int(tb[o + _N_SLIP])
     n_load = int(tb[o + _N_LOAD])
     peaks = o + _HEADER + n_slip + n_load + n_slip * n_load
-    j0, j1, w0, w1 = _load_weights(tb, o, fz)
     if j0 < 0:
         return tb[peaks]
     w1c = min(max(w1, 0.0), 1.0)
@@ -244,15 +250,19 @@ def _carpet_peak_slip(tb: np.ndarray, o: int, fz: float) -> float:
 
 
 @nb.njit(cache=True, inline="always")
-def _carpet_stiffness(tb: np.ndarray, o: int, fz: float) -> float:
-    """Secant slip stiffness near zero slip at a load (the smallest listed positive slip)."""
+def _first_positive_slip(tb: np.ndarray, o: int) -> float:
     n_slip = int(tb[o + _N_SLIP])
     slips = o + _HEADER
-    s = tb[slips]
     for i in range(n_slip):
         if tb[slips + i] > 0.0:
-            s = tb[slips + i]
-            break
+            return tb[slips + i]
+    return tb[slips + n_slip - 1]
+
+
+@nb.njit(cache=True, inline="always")
+def _carpet_stiffness(tb: np.ndarray, o: int, fz: float) -> float:
+    """Secant slip stiffness near zero slip at a load (the smallest listed positive slip)."""
+    s = _first_positive_slip(tb, o)
     return _carpet_force(tb, o, fz, s) / s
 
 
@@ -261,7 +271,8 @@ def table_tyre_forces(tb: np.ndarray, start: int, wheel: int, fz: float, slip_ra
                       slip_angle: float) -> tuple[float, float, float]:
     """(Fx, Fy, Fx / slip_ratio secant) of one wheel's table tyre, as ``tyre.tyre_forces``.
 
-    ``tb[start:]`` is the table block (:meth:`TyreTables.packed`).
+    ``tb[start:]`` is the table block (:meth:`TyreTables.packed`). Each carpet's load
+    columns are found once per call and reused for its peak, stiffness and force.
     """
     if fz <= 0.0:
         return 0.0, 0.0, 0.0
@@ -269,17 +280,21 @@ def table_tyre_forces(tb: np.ndarray, start: int, wheel: int, fz: float, slip_ra
     o_x = start + int(tb[start + TABLE_LONGITUDINAL_OFFSET + wheel])
     r_y = tb[start + TABLE_FRICTION_RATIO_Y + wheel]
     r_x = tb[start + TABLE_FRICTION_RATIO_X + wheel]
-    alpha_peak = r_y * _carpet_peak_slip(tb, o_y, fz)
-    kappa_peak = r_x * _carpet_peak_slip(tb, o_x, fz)
-    k_x = _carpet_stiffness(tb, o_x, fz)
+    jy0, jy1, wy0, wy1 = _load_weights(tb, o_y, fz)
+    jx0, jx1, wx0, wx1 = _load_weights(tb, o_x, fz)
+    alpha_peak = r_y * _peak_slip_at(tb, o_y, jy0, jy1, wy1)
+    kappa_peak = r_x * _peak_slip_at(tb, o_x, jx0, jx1, wx1)
+    s_kx = _first_positive_slip(tb, o_x)
+    k_x = _carpet_force_at(tb, o_x, jx0, jx1, wx0, wx1, s_kx) / s_kx
     s_x = slip_ratio / kappa_peak
     s_y = slip_angle / alpha_peak
     s = math.sqrt(s_x * s_x + s_y * s_y)
     if s < 1e-9:
-        k_y = _carpet_stiffness(tb, o_y, fz)
+        s_ky = _first_positive_slip(tb, o_y)
+        k_y = _carpet_force_at(tb, o_y, jy0, jy1, wy0, wy1, s_ky) / s_ky
         return k_x * slip_ratio, k_y * slip_angle, k_x
-    fx = r_x * _carpet_force(tb, o_x, fz, s * kappa_peak / r_x) * s_x / s
-    fy = r_y * _carpet_force(tb, o_y, fz, s * alpha_peak / r_y) * s_y / s
+    fx = r_x * _carpet_force_at(tb, o_x, jx0, jx1, wx0, wx1, s * kappa_peak / r_x) * s_x / s
+    fy = r_y * _carpet_force_at(tb, o_y, jy0, jy1, wy0, wy1, s * alpha_peak / r_y) * s_y / s
     if abs(slip_ratio) > 1e-9:
         slope = fx / slip_ratio
     else:
