@@ -60,3 +60,12 @@
     max_brake_torque: 8000.0
     roll_gravity_4dof: 0.0
     lateral_roll_coupling: 0.0  # 1: the sprung CG swings with the roll (CarSim --extended-physics)
+    toe_jounce_front: 0.0  # bump steer, front: toe-in of a wheel per unit jounce (suspen
+    toe_jounce_rear: 0.0  # bump steer, rear: toe-in of a wheel per unit jounce (with bo
+    camber_jounce_front: 0.0  # camber change of a front wheel against the body per unit jou
+    camber_jounce_rear: 0.0  # camber change of a rear wheel against the body per unit joun
+    tyre_camber_stiffness: 0.0  # camber thrust per unit load: lateral force toward the side t
+    solid_axle_front: 0.0  # 1: the front wheels lean with their axle (a solid axle: incl
+    solid_axle_rear: 0.0  # 1: the rear wheels lean with their axle (solid axle), 0: wit
+    lift_area_front: 0.0  # aerodynamic lift of the front axle: lift coefficient times a
+    lift_area_rear: 0.0  # aerodynamic lift of the rear axle (as lift_area_front, over 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterator
+from fnmatch import fnmatch
 from pathlib import Path
 
 import pytest
@@ -20,6 +21,24 @@ from ros_helpers import LOCALHOST, acquire_domain_id
 # Never let a test talk DDS beyond this machine, however pytest was started.
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = LOCALHOST
 os.environ.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
+
+# The tests that start node processes or use rclpy, marked `ros` here by file name: `make
+# test` runs them on Jazzy as well (pytest -m ros in .venv-jazzy), the whole suite on Kilted.
+ROS_TEST_FILES = (
+    "test_sim_node*.py", "test_interfaces_dds.py", "test_player_replay.py", "test_recorder.py",
+    "test_arb_controller.py", "test_tuner_node.py", "test_lockstep.py", "test_pacer.py",
+    "test_node_main.py",
+)
+ROS_TESTS = ("test_bench.py::test_node_benchmark*",)
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    for item in items:
+        name = item.path.name
+        if any(fnmatch(name, pattern) for pattern in ROS_TEST_FILES) or any(
+                fnmatch(f"{name}::{item.name}", pattern) for pattern in ROS_TESTS):
+            item.add_marker(pytest.mark.ros)
+
 
 # numba compiles on first call: no per-example deadline.
 settings.register_profile("vrs", deadline=None, print_blob=True)

@@ -28,6 +28,7 @@ from _dds_peer import NODE_NAME, QOS, TOPICS
 from ros_helpers import (
     DOMAIN_ID_MAX,
     DOMAIN_ID_MIN,
+    EXECUTABLE_DIR,
     REPO_ROOT,
     NodeProcess,
     RosTestNode,
@@ -279,6 +280,12 @@ def _clean_env(**extra: str) -> dict[str, str]:
     return env
 
 
+# The ROS 2 distribution this run is on, as env.sh exported it: .venv and install/ on Kilted,
+# .venv-jazzy and install-jazzy/ on Jazzy (make test runs these tests on both).
+DISTRO = os.environ.get("VRS_ENV_DISTRO", "kilted")
+SUFFIX = "" if DISTRO == "kilted" else f"-{DISTRO}"
+
+
 def test_colcon_lists_both_packages() -> None:
     result = _run([str(REPO_ROOT / "scripts" / "in-env"), "colcon", "list",
                    "--base-paths", ".", "msg_defs"])
@@ -289,7 +296,7 @@ def test_colcon_lists_both_packages() -> None:
 
 def test_env_sh_from_repo_root_imports_interfaces() -> None:
     script = ". ./env.sh && python -c 'import vehicle_roll_sim_msgs.msg, vehicle_roll_sim_msgs.srv'"
-    result = _run(["bash", "-c", script], env=_clean_env())
+    result = _run(["bash", "-c", script], env=_clean_env(VRS_ROS_DISTRO=DISTRO))
     assert result.returncode == 0, result.stderr
 
 
@@ -301,11 +308,11 @@ def test_env_sh_from_any_directory(tmp_path: Path) -> None:
         'echo "$ROS_AUTOMATIC_DISCOVERY_RANGE $RMW_IMPLEMENTATION" && '
         'echo "$PATH" | tr ":" "\\n" | grep -c "^$VIRTUAL_ENV/bin$"'
     )
-    result = _run(["bash", "-c", script], env=_clean_env(), cwd=tmp_path)
+    result = _run(["bash", "-c", script], env=_clean_env(VRS_ROS_DISTRO=DISTRO), cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     lines = result.stdout.split()
     assert lines[0] == "ok"
-    assert lines[1] == str(REPO_ROOT / "install/vehicle_roll_sim/lib/vehicle_roll_sim/vrs")
+    assert lines[1] == str(REPO_ROOT / f"install{SUFFIX}/vehicle_roll_sim/lib/vehicle_roll_sim/vrs")
     assert lines[2:] == ["LOCALHOST", "rmw_fastrtps_cpp", "1"]
 
 
@@ -316,8 +323,49 @@ def test_env_sh_without_setup_says_so(tmp_path: Path) -> None:
     assert result.stderr.strip().endswith("run 'make setup' there first")
 
 
+_PATH_LISTS = ("PATH", "PYTHONPATH", "LD_LIBRARY_PATH", "AMENT_PREFIX_PATH", "CMAKE_PREFIX_PATH",
+               "COLCON_PREFIX_PATH")
+
+
+def _entries_after(script: str) -> dict[str, list[str]]:
+    """The path lists (and the python that runs) after the bash ``script``."""
+    shown = " && ".join(f'echo "{name}=${name}"' for name in _PATH_LISTS)
+    result = _run(["bash", "-c", f"{script} && {shown} && "
+                   'echo "PYTHON=$(python -c \'import sys; print(sys.prefix)\')"'],
+                  env=_clean_env())
+    assert result.returncode == 0, result.stderr
+    return {name: value.split(":") for name, _, value in
+            (line.partition("=") for line in result.stdout.splitlines())}
+
+
+@pytest.mark.skipif(not all((REPO_ROOT / path).exists() for path in (
+    ".venv", "install/setup.bash", ".venv-jazzy", "install-jazzy/setup.bash")),
+    reason="both make setup and make setup ROS_DISTRO=jazzy first")
+def test_env_sh_switches_between_distributions() -> None:
+    kilted = [str(REPO_ROOT / ".venv"), str(REPO_ROOT / "install"), str(REPO_ROOT / "build")]
+    jazzy = [f"{path}-jazzy" for path in kilted]
+    for first, then, left in ((". ./env.sh", ". ./env-jazzy.sh", kilted),
+                              (". ./env-jazzy.sh", ". ./env.sh", jazzy)):
+        entries = _entries_after(f"{first} && {then}")
+        now = jazzy if left is kilted else kilted
+        assert entries["PYTHON"] == [now[0]]
+        for name in _PATH_LISTS:
+            stale = [e for e in entries[name] if any(e == p or e.startswith(p + "/") for p in left)]
+            assert stale == [], f"{then} after {first} left {name} entries {stale}"
+        assert f"{now[0]}/bin" in entries["PATH"]
+        assert f"{now[1]}/vehicle_roll_sim_msgs" in entries["AMENT_PREFIX_PATH"]
+
+
+def test_installed_executables_use_this_venv() -> None:
+    for name in ("sim_node", "vrs"):
+        exe = EXECUTABLE_DIR / name
+        assert exe.is_relative_to(REPO_ROOT / f"install{SUFFIX}"), exe
+        shebang = exe.read_text().splitlines()[0].removeprefix("#!")
+        assert Path(shebang).parent.parent == Path(sys.prefix), exe
+
+
 def test_setup_is_up_to_date() -> None:
-    result = _run(["bash", "scripts/setup.sh", "check"])
+    result = _run(["bash", "scripts/setup.sh", "--distro", DISTRO, "check"])
     assert result.returncode == 0, result.stderr + " (run make setup)"
 
 
@@ -375,7 +423,25 @@ def test_fix_wheel_cmake_rewrites_build_image_paths(tmp_path: Path) -> None:
 
 
 def test_venv_python_runs_this_test() -> None:
-    assert Path(sys.prefix).resolve() == (REPO_ROOT / ".venv").resolve()
+    assert Path(sys.prefix).resolve() == (REPO_ROOT / f".venv{SUFFIX}").resolve()
+
+
+def test_jazzy_requirements_must_cover_kilted_wheels(tmp_path: Path) -> None:
+    """A Kilted wheel added to requirements.txt alone stops make setup ROS_DISTRO=jazzy."""
+    shutil.copytree(REPO_ROOT / "scripts", tmp_path / "scripts")
+    (tmp_path / "requirements.txt").write_text("ros-rclpy==9.1.2\nros-nav-msgs==5.5.1\n"
+                                               "ros-ament-cmake-ros-core==0.14.5\nnumpy\n")
+    (tmp_path / "requirements-jazzy.txt").write_text(
+        "ros-jazzy-rclpy==7.1.6\nros-jazzy-ament-cmake-ros==0.12.0  "
+        "# for Kilted's ros-ament-cmake-ros-core\n")
+    result = _run(["bash", "scripts/setup.sh", "--distro", "jazzy", "venv"], cwd=tmp_path,
+                  env=dict(os.environ, VRS_NO_APT="1"))
+    assert result.returncode == 1
+    assert result.stderr.splitlines() == [
+        "make setup (jazzy): failed: requirements-jazzy.txt lacks ros-jazzy-nav-msgs "
+        "(requirements.txt has the Kilted wheel; pin the Jazzy one, or name its replacement "
+        "with a comment \"for Kilted's ros-NAME\")"]
+    assert not (tmp_path / ".venv-jazzy").exists()
 
 
 # ----------------------------------------------------------------------- test helpers

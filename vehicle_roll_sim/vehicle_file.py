@@ -26,6 +26,7 @@ import yaml
 from vehicle_roll_sim.errors import ParameterError
 from vehicle_roll_sim.physics.params import PARAMETER_SPECS, VehicleParameters, check_names
 from vehicle_roll_sim.physics.tyre_table import TyreTables
+from vehicle_roll_sim.text_file import write_text_file
 from vehicle_roll_sim.tyre_file import TYRE_TABLE_KEY, read_tyre_file, write_tyre_file
 
 #: Key of the parameter files this package writes: sim_node in any namespace (rcl's
@@ -110,13 +111,7 @@ def write_vehicle_file(
             comment = f"  # {_one_line(str(provenance[name].get('raw_value', '')))}"
         prefix = "" if known is None or name in known else "# (not a model parameter) "
         lines.append(f"    {prefix}{_yaml_key(name)}: {format_float(float(value))}{comment}")
-    text = "\n".join(lines) + "\n"
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text, encoding="utf-8")
-    except OSError as err:
-        raise ParameterError(f"{path}: cannot write: {err.strerror or err}") from err
-    return path
+    return write_text_file(path, "\n".join(lines) + "\n")
 
 
 def _provenance_comments(

@@ -11,7 +11,7 @@ not happen in time:
   this machine (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``), its stdout and stderr in a
   log file; :meth:`NodeProcess.supervised` also waits until it is ready and stops it like
   Ctrl-C would (SIGINT, a bounded wait, then SIGTERM and SIGKILL). :func:`node_command`
-  names an installed executable, or ``python -m`` when ``install/`` is missing.
+  names an installed executable (of the sourced workspace), or ``python -m`` when none is.
 * An in-process client: :func:`client_node` gives an rclpy node in its own ``Context``,
   spun by a background thread; :func:`call` calls a service on it.
 
@@ -39,7 +39,25 @@ from typing import IO, Any, NoReturn, Self
 from vehicle_roll_sim.paths import source_root
 
 REPO_ROOT = source_root()
-EXECUTABLE_DIR = REPO_ROOT / "install" / "vehicle_roll_sim" / "lib" / "vehicle_roll_sim"
+
+
+def _executable_dir() -> Path:
+    """``lib/vehicle_roll_sim`` of the vehicle_roll_sim on the ament prefix path (the sourced
+    workspace: this checkout's ``install/`` on Kilted, ``install-jazzy/`` on Jazzy, a ROS
+    workspace's ``install/``), else of this checkout's ``install/``."""
+    try:
+        from ament_index_python.packages import PackageNotFoundError, get_package_prefix
+    except ImportError:
+        prefix = REPO_ROOT / "install" / "vehicle_roll_sim"
+    else:
+        try:
+            prefix = Path(get_package_prefix("vehicle_roll_sim"))
+        except (PackageNotFoundError, OSError, ValueError):  # OSError: no AMENT_PREFIX_PATH
+            prefix = REPO_ROOT / "install" / "vehicle_roll_sim"
+    return prefix / "lib" / "vehicle_roll_sim"
+
+
+EXECUTABLE_DIR = _executable_dir()
 #: The module of each executable, for ``python -m`` when it is not installed.
 MODULES = {
     "sim_node": "vehicle_roll_sim.nodes.sim_node",

@@ -29,6 +29,7 @@ from vehicle_roll_sim.carsim.reduction_fits import (
     ls_line,
     mean,
 )
+from vehicle_roll_sim.carsim.reduction_kinematics import suspension_kinematics
 from vehicle_roll_sim.carsim.reduction_quantities import (
     AXLES,
     CORNERS,
@@ -66,6 +67,11 @@ _BODY_SCALARS: tuple[tuple[str, str, Dimension, str], ...] = (
     ("yaw_inertia", "IZZ_SU", INERTIA, "kg m^2"),
     ("cg_height", "H_CG_SU", LENGTH, "m"),
 )
+#: x distances behind the front axle: (ours, keyword, index, rule).
+_FROM_FRONT_AXLE: tuple[tuple[str, str, tuple[int, ...], str], ...] = (
+    ("cg_to_front_axle", "LX_CG_SU", (), "LX_CG_SU - LX_AXLE(1) (LX_AXLE(1) = 0 when absent)"),
+    ("wheelbase", "LX_AXLE", (2,), "LX_AXLE(2) - LX_AXLE(1)"),
+)
 _WHEEL_RADII: tuple[tuple[str, str, str], ...] = (
     ("wheel_radius", "RRE", "mean over the tyres of RRE (effective rolling radius)"),
     ("tyre_unloaded_radius", "R0", "mean over the tyres of R0 (free radius; R0 = 0 means RRE)"),
@@ -97,8 +103,8 @@ def vehicle_parameters(par: ParFile, *, extended: bool = False) -> CarsimVehicle
     reduction = Reduction(Reducer(par))
     for ours, keyword, dim, si_unit in _BODY_SCALARS:
         attempt(_body_scalar, reduction, ours, keyword, dim, si_unit)
-    attempt(_cg_to_front_axle, reduction)
-    attempt(_wheelbase, reduction)
+    for ours, keyword, index, rule in _FROM_FRONT_AXLE:
+        attempt(_from_front_axle, reduction, ours, keyword, index, rule)
     for axle_name, axle in AXLES:
         attempt(_track, reduction, axle_name, axle)
     for axle_name, axle in AXLES:
@@ -119,6 +125,7 @@ def vehicle_parameters(par: ParFile, *, extended: bool = False) -> CarsimVehicle
     tyres = None
     if extended:
         _inertias_about_the_model_axes(reduction)
+        suspension_kinematics(reduction)
         tyres = tyre_tables(par)
     tables = None
     if tyres is not None:
@@ -182,28 +189,12 @@ def _body_scalar(r: Reduction, ours: str, keyword: str, dim: Dimension, si_unit:
     r.put(ours, quantity.value, quantity.inputs, rule, si_unit)
 
 
-def _cg_to_front_axle(r: Reduction) -> None:
-    cg = r.reducer.scalar("LX_CG_SU", (), LENGTH)
+def _from_front_axle(r: Reduction, ours: str, keyword: str, index: tuple[int, ...],
+                     rule: str) -> None:
+    """An x distance behind the front axle: ``keyword(index) - LX_AXLE(1)``, m."""
+    quantity = r.reducer.scalar(keyword, index, LENGTH)
     front = r.reducer.optional("LX_AXLE", (1,), LENGTH, 0.0)
-    r.put(
-        "cg_to_front_axle",
-        cg.value - front.value,
-        cg.inputs + front.inputs,
-        "LX_CG_SU - LX_AXLE(1) (LX_AXLE(1) = 0 when absent)",
-        "m",
-    )
-
-
-def _wheelbase(r: Reduction) -> None:
-    rear = r.reducer.scalar("LX_AXLE", (2,), LENGTH)
-    front = r.reducer.optional("LX_AXLE", (1,), LENGTH, 0.0)
-    r.put(
-        "wheelbase",
-        rear.value - front.value,
-        rear.inputs + front.inputs,
-        "LX_AXLE(2) - LX_AXLE(1)",
-        "m",
-    )
+    r.put(ours, quantity.value - front.value, quantity.inputs + front.inputs, rule, "m")
 
 
 def _track(r: Reduction, axle_name: str, axle: int) -> None:
@@ -355,34 +346,23 @@ class _SteeringStage:
     what: str
 
 
+#: The first stage, rack and pinion or steering gear: (keyword, its output = the second
+#: stage's input, text, second family, centre window and what of the second stage).
+_RACK_STAGE = ("RACK_TRAVEL", LENGTH, "rack travel per steering wheel angle RACK_TRAVEL(1)",
+               "RACK_KIN", STEERING_WINDOW_RACK, "length")
+_GEAR_STAGE = ("GEAR_ROT", ANGLE, "pitman arm angle per steering wheel angle GEAR_ROT(1)",
+               "STEER_KIN", STEERING_WINDOW_ANGLE, "angle")
+
+
 def _steering_first_stage(r: Reduction) -> _SteeringStage:
     par = r.par
     rack = par.get("RACK_TRAVEL_COEFFICIENT", 1) or par.table("RACK_TRAVEL_TABLE", 1)
-    if rack is not None:
-        first, first_rule = r.reducer.function_slope(
-            "RACK_TRAVEL", (1,), ANGLE, LENGTH, _STEERING_ANGLE_SLOPE
-        )
-        return _SteeringStage(
-            first,
-            first_rule,
-            "rack travel per steering wheel angle RACK_TRAVEL(1)",
-            "RACK_KIN",
-            LENGTH,
-            STEERING_WINDOW_RACK,
-            "length",
-        )
+    keyword, second_x, text, second_family, window, what = (
+        _RACK_STAGE if rack is not None else _GEAR_STAGE)
     first, first_rule = r.reducer.function_slope(
-        "GEAR_ROT", (1,), ANGLE, ANGLE, _STEERING_ANGLE_SLOPE
+        keyword, (1,), ANGLE, second_x, _STEERING_ANGLE_SLOPE
     )
-    return _SteeringStage(
-        first,
-        first_rule,
-        "pitman arm angle per steering wheel angle GEAR_ROT(1)",
-        "STEER_KIN",
-        ANGLE,
-        STEERING_WINDOW_ANGLE,
-        "angle",
-    )
+    return _SteeringStage(first, first_rule, text, second_family, second_x, window, what)
 
 
 def _steering_ratio(r: Reduction) -> None:

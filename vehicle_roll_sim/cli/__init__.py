@@ -1,7 +1,9 @@
 """The offline command-line tool ``vrs``.
 
 Each subcommand lives in its own module exposing ``register(subparsers)``, which adds its
-parser and sets ``func`` to a callable ``(args) -> int``. ``--json`` prints exactly one JSON
+parser with :func:`.options.add_command` (the module's ``HELP`` line for ``vrs --help``, its
+``DESCRIPTION`` for ``vrs CMD --help``, re-wrapped by argparse, and ``func``, a callable
+``(args) -> int``). ``--json`` (:func:`.options.add_json_flag`) prints exactly one JSON
 object on stdout; logs go to stderr. Exit code 2 for bad arguments or input files, 1 for a
 failed run, always with one clear line on stderr.
 """

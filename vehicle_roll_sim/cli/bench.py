@@ -12,16 +12,20 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from vehicle_roll_sim.cli.options import add_command, add_json_flag
 from vehicle_roll_sim.errors import VrsInputError
+
+HELP = "performance benchmarks"
+DESCRIPTION = """
+Run the performance benchmarks; print each number, and each target with its verdict, on
+stderr, the JSON on stdout.
+"""
 
 
 def register(subparsers: Any) -> None:
     from vehicle_roll_sim.bench import BENCHMARKS
 
-    parser = subparsers.add_parser(
-        "bench", help="performance benchmarks",
-        description="Run the performance benchmarks; print each number, and each target "
-                    "with its verdict, on stderr, the JSON on stdout.")
+    parser = add_command(subparsers, "bench", run, help=HELP, description=DESCRIPTION)
     parser.add_argument("--only", nargs="+", action="extend", choices=sorted(BENCHMARKS),
                         metavar="NAME", help="run only these benchmarks (repeatable; "
                         f"one or more of: {', '.join(BENCHMARKS)})")
@@ -35,8 +39,7 @@ def register(subparsers: Any) -> None:
                         help="generations of the tuning benchmarks (default: the paper's "
                              "500)")
     parser.add_argument("--out", type=Path, help="also write the JSON to this file")
-    parser.add_argument("--json", action="store_true", help="print the JSON on stdout")
-    parser.set_defaults(func=run)
+    add_json_flag(parser, "print the JSON on stdout")
 
 
 def _check(args: argparse.Namespace) -> None:

@@ -17,6 +17,7 @@ from typing import Any
 
 from vehicle_roll_sim.bag import write_benchmark_bag
 from vehicle_roll_sim.carsim import import_carsim
+from vehicle_roll_sim.cli.options import CARSIM_RUN_HELP, add_command, add_json_flag
 from vehicle_roll_sim.errors import BagError
 from vehicle_roll_sim.physics.params import PARAMETER_NAMES
 from vehicle_roll_sim.physics.tyre_table import TyreTables
@@ -24,21 +25,17 @@ from vehicle_roll_sim.tyre_file import tables_from_mapping
 from vehicle_roll_sim.vehicle_file import write_vehicle_file
 
 VEHICLE_FILE_NAME = "vehicle.yaml"
+HELP = "convert a CarSim run (CSV, .vs/.vsb or run folder) to a benchmark bag"
+DESCRIPTION = """
+Convert a CarSim run to a benchmark bag (rosbag2, MCAP) with the driver and road inputs and
+the reference roll response in SI units. The vehicle parameters from the run's Parsfile
+(*_echo.par, else Run_all.par) go to BAG/vehicle.yaml.
+"""
 
 
 def register(subparsers: Any) -> None:
-    parser = subparsers.add_parser(
-        "import-carsim",
-        help="convert a CarSim run (CSV, .vs/.vsb or run folder) to a benchmark bag",
-        description=(
-            "Convert a CarSim run to a benchmark bag (rosbag2, MCAP) with the driver and road "
-            "inputs and the reference roll response in SI units. The vehicle parameters from "
-            "the run's Parsfile (*_echo.par, else Run_all.par) go to BAG/vehicle.yaml."
-        ),
-    )
-    parser.add_argument(
-        "path", metavar="PATH", help="CarSim CSV, .vs (with its .vsb), or run folder"
-    )
+    parser = add_command(subparsers, "import-carsim", run, help=HELP, description=DESCRIPTION)
+    parser.add_argument("path", metavar="PATH", help=CARSIM_RUN_HELP)
     parser.add_argument("--out", metavar="BAG", required=True, help="bag directory to write")
     parser.add_argument(
         "--units",
@@ -59,8 +56,7 @@ def register(subparsers: Any) -> None:
         "--node-name", default="sim_node", help="node name keying vehicle.yaml (default: sim_node)"
     )
     parser.add_argument("--overwrite", action="store_true", help="replace BAG if it exists")
-    parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    parser.set_defaults(func=run)
+    add_json_flag(parser)
 
 
 def run(args: argparse.Namespace) -> int:

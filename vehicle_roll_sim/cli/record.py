@@ -13,15 +13,19 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from vehicle_roll_sim.cli.options import add_command, add_json_flag
+
+HELP = "record ROS topics to a rosbag2 MCAP bag (needs ROS)"
+DESCRIPTION = """
+Record topics (default: every vehicle_roll_sim topic) to a rosbag2 directory with MCAP
+storage, readable by rosbags, the mcap library and ros2 bag. Stop with Ctrl-C or SIGTERM.
+"""
+
 
 def register(subparsers: Any) -> None:
     from vehicle_roll_sim.nodes.recorder_topics import DEFAULT_TOPICS
 
-    parser = subparsers.add_parser(
-        "record", help="record ROS topics to a rosbag2 MCAP bag (needs ROS)",
-        description="Record topics (default: every vehicle_roll_sim topic) to a rosbag2 "
-                    "directory with MCAP storage, readable by rosbags, the mcap library "
-                    "and ros2 bag. Stop with Ctrl-C or SIGTERM.")
+    parser = add_command(subparsers, "record", run, help=HELP, description=DESCRIPTION)
     parser.add_argument("--out", type=Path, required=True, metavar="DIR",
                         help="bag directory to create (must not exist)")
     parser.add_argument("--topics", nargs="+", metavar="TOPIC",
@@ -30,9 +34,7 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--namespace", default="", help="namespace of relative topics")
     parser.add_argument("--duration", type=float, metavar="S",
                         help="stop after this many seconds")
-    parser.add_argument("--json", action="store_true",
-                        help="print the message counts as JSON on stdout at the end")
-    parser.set_defaults(func=run)
+    add_json_flag(parser, "print the message counts as JSON on stdout at the end")
 
 
 def run(args: argparse.Namespace) -> int:

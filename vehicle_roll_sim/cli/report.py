@@ -8,12 +8,17 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from vehicle_roll_sim.cli.options import add_command, add_json_flag
+
+HELP = "write the validation report of a tuning run"
+DESCRIPTION = """
+Write report.html (with its PNG figures and report.json) for a vrs tune or tuner_node result
+directory.
+"""
+
 
 def register(subparsers: Any) -> None:
-    parser = subparsers.add_parser(
-        "report", help="write the validation report of a tuning run",
-        description="Write report.html (with its PNG figures and report.json) for a vrs tune "
-                    "or tuner_node result directory.")
+    parser = add_command(subparsers, "report", run, help=HELP, description=DESCRIPTION)
     parser.add_argument("--results", type=Path, required=True, metavar="DIR",
                         help="result directory of vrs tune / tuner_node")
     parser.add_argument("--out", type=Path, metavar="DIR",
@@ -23,8 +28,7 @@ def register(subparsers: Any) -> None:
                              "C-Class DLC of ../shared/carsim when present)")
     parser.add_argument("--carsim-results", type=Path, metavar="DIR",
                         help="result directory of a tuning against the CarSim run")
-    parser.add_argument("--json", action="store_true", help="print the report's numbers")
-    parser.set_defaults(func=run)
+    add_json_flag(parser, "print the report's numbers")
 
 
 def run(args: argparse.Namespace) -> int:

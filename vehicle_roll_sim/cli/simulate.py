@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from vehicle_roll_sim.cli.options import add_command, add_json_flag
 from vehicle_roll_sim.errors import ParameterError, ScenarioError
 from vehicle_roll_sim.physics.engine import MODELS, SimulationResult, simulate
 from vehicle_roll_sim.physics.params import VehicleParameters
@@ -19,12 +20,15 @@ from vehicle_roll_sim.physics.scenarios import SCENARIOS, make_scenario
 from vehicle_roll_sim.simulation_csv import write_simulation_csv
 from vehicle_roll_sim.vehicle_file import load_vehicle_file
 
+HELP = "run the 4-DOF or 14-DOF model through a scenario"
+DESCRIPTION = """
+Run a model through a named scenario (or a benchmark bag's inputs) and write the response as
+CSV or as a rosbag2 MCAP bag.
+"""
+
 
 def register(subparsers: Any) -> None:
-    parser = subparsers.add_parser(
-        "simulate", help="run the 4-DOF or 14-DOF model through a scenario",
-        description="Run a model through a named scenario (or a benchmark bag's inputs) "
-                    "and write the response as CSV or as a rosbag2 MCAP bag.")
+    parser = add_command(subparsers, "simulate", run, help=HELP, description=DESCRIPTION)
     parser.add_argument("--model", choices=sorted(MODELS), default="14dof")
     source = parser.add_mutually_exclusive_group(required=True)
     source.add_argument("--scenario", choices=sorted(SCENARIOS))
@@ -43,8 +47,7 @@ def register(subparsers: Any) -> None:
                         help="integration step, s (default 0.002 for 14dof, 0.005 for 4dof)")
     parser.add_argument("--out", type=Path, metavar="FILE.csv|BAG",
                         help="write the response: a .csv file, or a bag directory / .mcap")
-    parser.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
-    parser.set_defaults(func=run)
+    add_json_flag(parser, "print a JSON summary on stdout")
 
 
 def _parse_pairs(pairs: list[str], what: str) -> dict[str, str]:

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from vehicle_roll_sim.cli.options import add_command, add_json_flag
 from vehicle_roll_sim.errors import TuningConfigError
 from vehicle_roll_sim.tuning.objectives import OBJECTIVE_KINDS
 
@@ -16,13 +17,16 @@ if TYPE_CHECKING:
     from vehicle_roll_sim.tuning.runner import GenerationRecord
 
 
+HELP = "tune vehicle parameters against benchmark bags (NSGA-II)"
+DESCRIPTION = """
+Tune the design variables of a tuning config against the handling (f1) and ride (f2)
+benchmarks with NSGA-II, and write the Pareto front, the selected solution (a sim_node
+parameter file), the history, plots and a checkpoint to --out.
+"""
+
+
 def register(subparsers: Any) -> None:
-    parser = subparsers.add_parser(
-        "tune", help="tune vehicle parameters against benchmark bags (NSGA-II)",
-        description="Tune the design variables of a tuning config against the handling "
-                    "(f1) and ride (f2) benchmarks with NSGA-II, and write the Pareto front, "
-                    "the selected solution (a sim_node parameter file), the history, plots "
-                    "and a checkpoint to --out.")
+    parser = add_command(subparsers, "tune", run, help=HELP, description=DESCRIPTION)
     parser.add_argument("--config", type=Path, required=True, metavar="FILE",
                         help="tuning config (YAML), e.g. config/tuning_paper.yaml")
     parser.add_argument("--handling", type=Path, metavar="BAG",
@@ -40,8 +44,7 @@ def register(subparsers: Any) -> None:
                         help="result directory")
     parser.add_argument("--resume", action="store_true",
                         help="continue the interrupted run whose checkpoint is in --out")
-    parser.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
-    parser.set_defaults(func=run)
+    add_json_flag(parser, "print a JSON summary on stdout")
 
 
 def _format_eta(seconds: float | None) -> str:

@@ -18,26 +18,24 @@ import time
 from pathlib import Path
 from typing import Any
 
+from vehicle_roll_sim.cli.options import CARSIM_RUN_HELP, add_command, add_json_flag
 from vehicle_roll_sim.errors import VrsInputError
 from vehicle_roll_sim.physics.engine import MODELS
 
 VALIDATION_FILE = "validation.json"
+HELP = "simulate CarSim runs with their own inputs and vehicle, compare with CarSim"
+DESCRIPTION = """
+Import each CarSim run, simulate it with its own inputs and its own vehicle (the run's
+Parsfile, or --vehicle) and compare with CarSim's response on CarSim's sample times: RMS
+roll error (of CarSim's peak and RMS), correlation, peak ratio, roll-rate (AVx),
+lateral-acceleration (Ay) and yaw-rate (AVz) errors, and the roll gradient of steady or
+slowly increasing steer runs.
+"""
 
 
 def register(subparsers: Any) -> None:
-    parser = subparsers.add_parser(
-        "validate",
-        help="simulate CarSim runs with their own inputs and vehicle, compare with CarSim",
-        description=(
-            "Import each CarSim run, simulate it with its own inputs and its own vehicle (the "
-            "run's Parsfile, or --vehicle) and compare with CarSim's response on CarSim's "
-            "sample times: RMS roll error (of CarSim's peak and RMS), correlation, peak "
-            "ratio, roll-rate (AVx), lateral-acceleration (Ay) and yaw-rate (AVz) errors, "
-            "and the roll gradient of steady or slowly increasing steer runs."
-        ),
-    )
-    parser.add_argument("runs", nargs="+", metavar="RUN",
-                        help="CarSim CSV, .vs (with its .vsb), or run folder")
+    parser = add_command(subparsers, "validate", run, help=HELP, description=DESCRIPTION)
+    parser.add_argument("runs", nargs="+", metavar="RUN", help=CARSIM_RUN_HELP)
     parser.add_argument("--vehicle", type=Path, metavar="FILE",
                         help="vehicle file for every run (default: each run's Parsfile)")
     parser.add_argument("--model", choices=sorted(MODELS), default="14dof")
@@ -46,8 +44,7 @@ def register(subparsers: Any) -> None:
                              "and lateral-roll coupling (vrs import-carsim --extended-physics)")
     parser.add_argument("--out", type=Path, metavar="DIR",
                         help="write an overlay PNG per run and validation.json here")
-    parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    parser.set_defaults(func=run)
+    add_json_flag(parser)
 
 
 def _log(message: str) -> None:

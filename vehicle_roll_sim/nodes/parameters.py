@@ -67,7 +67,7 @@ def declare_vehicle_parameters(node: Node, defaults: VehicleParameters) -> dict[
     values in force."""
     values: dict[str, float] = {}
     for name in PARAMETER_SPECS:
-        param: Parameter[Any] = node.declare_parameter(
+        param: Parameter = node.declare_parameter(
             name, float(getattr(defaults, name)), vehicle_descriptor(name))
         values[name] = float(param.value)
     return values

@@ -394,7 +394,7 @@ class SimNode(Node):
             self._effective(response)
             return response
         # apply: ROS parameters first (so get_parameters agrees), then the model
-        updates: list[Parameter[Any]] = [
+        updates: list[Parameter] = [
             Parameter(n, Parameter.Type.DOUBLE, float(v)) for n, v in candidate.items()
             if float(self.get_parameter(n).value) != float(v)]
         if model != self.get_parameter("model").value:

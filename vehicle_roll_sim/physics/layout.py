@@ -145,7 +145,16 @@ K_MAX_DRIVE = 48
 K_MAX_BRAKE = 49
 K_TYRE_MODEL = 50  # 0: Magic Formula (the tyre block), 1: table tyre (the table block)
 K_LATERAL_ROLL_COUPLING = 51  # 1: m a_y - m_s h phi'' = sum Fy
-K_TYRE = 52  # Magic Formula tyre block
+K_TOE_FRONT = 52  # rad/m, toe-in per jounce (front: only where the wheel angle is derived)
+K_TOE_REAR = 53
+K_CAMBER_FRONT = 54  # rad/m, camber (top outward) per jounce
+K_CAMBER_REAR = 55
+K_CAMBER_THRUST = 56  # 1/rad, lateral force per unit load per rad of inclination
+K_LIFT_FRONT = 57  # N s^2/m^2: 0.5 rho ClA of the front axle (aerodynamic lift, > 0 up)
+K_LIFT_REAR = 58
+K_SOLID_FRONT = 59  # 1: the axle's wheels lean with the axle (solid axle), not the body
+K_SOLID_REAR = 60
+K_TYRE = 61  # Magic Formula tyre block
 N_COEFFICIENTS = K_TYRE + N_TYRE_COEFFICIENTS
 #: A table-tyre vehicle's table block (tyre_table.TyreTables.packed) follows at N_COEFFICIENTS.
 K_TYRE_TABLE = N_COEFFICIENTS

@@ -87,6 +87,9 @@ from vehicle_roll_sim.physics.layout import (
     K_BAR_STIFFNESS_FRONT,
     K_BAR_STIFFNESS_REAR,
     K_BRAKE_FRONT,
+    K_CAMBER_FRONT,
+    K_CAMBER_REAR,
+    K_CAMBER_THRUST,
     K_CG_HEIGHT,
     K_CORNER_X,
     K_CORNER_Y,
@@ -94,6 +97,8 @@ from vehicle_roll_sim.physics.layout import (
     K_DRAG,
     K_DRIVE_FRONT,
     K_LATERAL_ROLL_COUPLING,
+    K_LIFT_FRONT,
+    K_LIFT_REAR,
     K_MAX_BRAKE,
     K_MAX_DRIVE,
     K_PITCH_INERTIA,
@@ -102,11 +107,15 @@ from vehicle_roll_sim.physics.layout import (
     K_ROLL_CENTRE_REAR,
     K_ROLL_INERTIA,
     K_ROLLING_RESISTANCE,
+    K_SOLID_FRONT,
+    K_SOLID_REAR,
     K_SPEED_GAIN,
     K_SPRING,
     K_SPRUNG_MASS,
     K_STATIC_LOAD,
     K_STEERING_RATIO,
+    K_TOE_FRONT,
+    K_TOE_REAR,
     K_TOTAL_MASS,
     K_TRACK_FRONT,
     K_TRACK_REAR,
@@ -195,6 +204,15 @@ def coefficients(params: VehicleParameters) -> np.ndarray:
     kc[K_MAX_BRAKE] = p.max_brake_torque
     kc[K_TYRE:K_TYRE + N_TYRE_COEFFICIENTS] = tyre_coefficients(p)
     kc[K_LATERAL_ROLL_COUPLING] = p.lateral_roll_coupling
+    kc[K_TOE_FRONT] = p.toe_jounce_front
+    kc[K_TOE_REAR] = p.toe_jounce_rear
+    kc[K_CAMBER_FRONT] = p.camber_jounce_front
+    kc[K_CAMBER_REAR] = p.camber_jounce_rear
+    kc[K_CAMBER_THRUST] = p.tyre_camber_stiffness
+    kc[K_LIFT_FRONT] = 0.5 * AIR_DENSITY * p.lift_area_front
+    kc[K_LIFT_REAR] = 0.5 * AIR_DENSITY * p.lift_area_rear
+    kc[K_SOLID_FRONT] = p.solid_axle_front
+    kc[K_SOLID_REAR] = p.solid_axle_rear
     if p.tyre_tables is not None:
         kc[K_TYRE_MODEL] = 1.0
         kc = np.concatenate([kc, p.tyre_tables.packed()])
@@ -309,7 +327,21 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
             delta = delta_fr
         else:
             delta = 0.0
+        left = i == 0 or i == 2
+        # suspension kinematics against jounce (toe-in and camber per unit compression)
+        jounce = zu - (z + yi * phi - xi * theta)
         if i < 2:
+            toe_slope = kc[K_TOE_FRONT]
+            if u_in[IN_ROAD_WHEEL_ANGLE_FL + i] == u_in[IN_ROAD_WHEEL_ANGLE_FL + i]:
+                toe_slope = 0.0  # a given road-wheel angle is the wheel's whole steer
+            camber_slope = kc[K_CAMBER_FRONT]
+        else:
+            toe_slope = kc[K_TOE_REAR]
+            camber_slope = kc[K_CAMBER_REAR]
+        if toe_slope != 0.0:
+            # toe-in turns a left wheel right and a right wheel left
+            delta += -toe_slope * jounce if left else toe_slope * jounce
+        if i < 2 or delta != 0.0:
             cd = math.cos(delta)
             sd = math.sin(delta)
         else:
@@ -329,6 +361,17 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
             fx, fy, slope = table_tyre_forces(kc, K_TYRE_TABLE, i, fz, kappa, alpha)
         else:
             fx, fy, slope = tyre_forces(kc, K_TYRE, fz, kappa, alpha)
+        if kc[K_CAMBER_THRUST] != 0.0:
+            # inclination to the road, > 0 top to the right (about +x): the body's roll plus
+            # the wheel's camber against the body (top outward > 0)
+            if kc[K_SOLID_FRONT if i < 2 else K_SOLID_REAR] > 0.5:
+                # a solid axle's wheels lean with the axle
+                j = UNSPRUNG_POSITION + (0 if i < 2 else 2)
+                gamma = (x[j] - x[j + 1]) / kc[K_TRACK_FRONT if i < 2 else K_TRACK_REAR]
+            else:
+                camber = camber_slope * jounce
+                gamma = phi - camber if left else phi + camber
+            fy -= kc[K_CAMBER_THRUST] * fz * gamma
         fx_b = fx * cd - fy * sd
         fy_b = fx * sd + fy * cd
         sum_fx += fx_b
@@ -401,6 +444,12 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         ch[CH_UNSPRUNG_VELOCITY + i] = zud
         ch[CH_SUSPENSION_DEFLECTION + i] = deflection
 
+    if kc[K_LIFT_FRONT] != 0.0 or kc[K_LIFT_REAR] != 0.0:
+        # aerodynamic lift over each axle, on the body
+        lift_f = kc[K_LIFT_FRONT] * u * u
+        lift_r = kc[K_LIFT_REAR] * u * u
+        heave_force += lift_f + lift_r
+        pitch_moment += -kc[K_CORNER_X] * lift_f - kc[K_CORNER_X + 2] * lift_r
     h = kc[K_ROLL_ARM]
     h_cg = kc[K_CG_HEIGHT]
     acc[HEAVE_RATE] = heave_force / m_s
@@ -418,7 +467,9 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
     acc[PITCH_RATE] = (pitch_moment - m_s * h_cg * a_x
                        + m_s * 9.81 * h_cg * math.sin(theta)) / kc[K_PITCH_INERTIA]
 
-    write_body_channels(ch, x, roll_acc, a_y, theta)
+    # the lateral acceleration channel is the whole vehicle's CG (sum Fy / m, CarSim's Ay of
+    # the instant CG); with the coupling the frame's a_y differs from it by m_s h phi'' / m
+    write_body_channels(ch, x, roll_acc, sum_fy / m, theta)
     return in_contact
 
 

@@ -207,6 +207,45 @@ class VehicleParameters:
                                       "swings with the body), 0 is the paper's model (off)",
                                       0.0, 1.0, source="physics option (imported CarSim "
                                       "vehicles set 1)")
+    # --- suspension kinematics and camber thrust (14-DOF; 0 = none, the paper's model) ----
+    toe_jounce_front: float = _p(0.0, "rad/m", "bump steer, front: toe-in of a wheel per "
+                                 "unit jounce (suspension compression, from design); applied "
+                                 "only where the front wheel angle comes from the steering "
+                                 "wheel (a given road-wheel angle is the wheel's whole steer, "
+                                 "as CarSim's Steer_L1/R1)", -20.0, 20.0,
+                                 carsim="TOE(1,s) slope", source="0: none")
+    toe_jounce_rear: float = _p(0.0, "rad/m", "bump steer, rear: toe-in of a wheel per unit "
+                                "jounce (with body roll: roll steer)", -20.0, 20.0,
+                                carsim="TOE(2,s) slope", source="0: none")
+    camber_jounce_front: float = _p(0.0, "rad/m", "camber change of a front wheel against "
+                                    "the body per unit jounce (top outward > 0); the wheel's "
+                                    "inclination to the road adds the body roll", -50.0, 50.0,
+                                    carsim="CAMBER(1,s) slope", source="0: none")
+    camber_jounce_rear: float = _p(0.0, "rad/m", "camber change of a rear wheel against the "
+                                   "body per unit jounce (top outward > 0)", -50.0, 50.0,
+                                   carsim="CAMBER(2,s) slope", source="0: none")
+    tyre_camber_stiffness: float = _p(0.0, "1/rad", "camber thrust per unit load: lateral "
+                                      "force toward the side the wheel's top leans, per N of "
+                                      "load and rad of inclination to the road (0: none)",
+                                      0.0, 5.0, carsim="-KGAMMA / Fz", source="0: none")
+    solid_axle_front: float = _p(0.0, "1", "1: the front wheels lean with their axle (a "
+                                 "solid axle: inclination (z_uL - z_uR) / track, "
+                                 "camber_jounce_front unused), 0: with the body (independent)",
+                                 0.0, 1.0, carsim="L_SPRINGS / M_US_AXLE present",
+                                 source="0: independent")
+    solid_axle_rear: float = _p(0.0, "1", "1: the rear wheels lean with their axle (solid "
+                                "axle), 0: with the body", 0.0, 1.0,
+                                carsim="L_SPRINGS / M_US_AXLE present", source="0: independent")
+    # --- aerodynamic lift (14-DOF; 0 = none) ------------------------------------------------
+    lift_area_front: float = _p(0.0, "m^2", "aerodynamic lift of the front axle: lift "
+                                "coefficient times area, the force 0.5 rho ClA u^2 acts up on "
+                                "the body over the front axle (< 0: downforce)", -20.0, 20.0,
+                                carsim="AREA_AERO (CFZ (b-d)/L + CMY L_REF_AERO/L)",
+                                source="0: none")
+    lift_area_rear: float = _p(0.0, "m^2", "aerodynamic lift of the rear axle (as "
+                               "lift_area_front, over the rear axle)", -20.0, 20.0,
+                               carsim="AREA_AERO (CFZ d/L - CMY L_REF_AERO/L)",
+                               source="0: none")
     # --- table tyre (not a scalar parameter: no spec, not tunable) ------------------------
     #: CarSim force carpets per wheel; None runs the Magic Formula (the ``tyre_*`` scalars).
     #: With tables the Magic Formula parameters are unused.

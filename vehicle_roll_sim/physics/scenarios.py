@@ -173,12 +173,11 @@ def lane_change(
 ) -> InputSeries:
     """A lane change along ``path`` at constant speed, with the open-loop path steering;
     the vehicle is ``lead_in`` m before the course at t = 0."""
-    params = params or VehicleParameters()
-    speed = _check_speed(speed_kmh)
-    t = _time_axis(duration, sample_time)
-    swa = path_steering(params, path, speed=speed, time=t, start_distance=-lead_in,
-                        preview_time=preview_time)
-    return InputSeries.build(t, steering_wheel_angle=swa, target_speed=speed)
+    vehicle = params or VehicleParameters()
+    return _steering_test(
+        lambda t, speed: path_steering(vehicle, path, speed=speed, time=t,
+                                       start_distance=-lead_in, preview_time=preview_time),
+        speed_kmh=speed_kmh, duration=duration, sample_time=sample_time)
 
 
 def double_lane_change(params: VehicleParameters | None = None, **options: Any
@@ -193,42 +192,47 @@ def single_lane_change(params: VehicleParameters | None = None, **options: Any
     return lane_change(SINGLE_LANE_CHANGE_PATH, params, **{"duration": 8.0, **options})
 
 
-def step_steer(
+def _steering_test(
+    steering: Callable[[np.ndarray, float], np.ndarray],
     *,
-    speed_kmh: float = 70.0,
-    duration: float = 6.0,
-    sample_time: float = DEFAULT_SAMPLE_TIME,
-    amplitude_deg: float = 30.0,
-    start_time: float = 1.0,
-    ramp_time: float = 0.2,
+    speed_kmh: float,
+    duration: float,
+    sample_time: float,
 ) -> InputSeries:
+    """Constant target speed with the steering-wheel angle ``steering(time, speed m/s)``."""
     speed = _check_speed(speed_kmh)
     t = _time_axis(duration, sample_time)
+    return InputSeries.build(t, steering_wheel_angle=steering(t, speed), target_speed=speed)
+
+
+def step_steer(*, speed_kmh: float = 70.0, duration: float = 6.0,
+               sample_time: float = DEFAULT_SAMPLE_TIME, amplitude_deg: float = 30.0,
+               start_time: float = 1.0, ramp_time: float = 0.2) -> InputSeries:
+    """A steering-wheel ramp over ``ramp_time`` to ``amplitude_deg`` at ``start_time``."""
     if not (ramp_time > 0.0 and math.isfinite(amplitude_deg)):
         raise ScenarioError("step_steer needs ramp_time > 0 s and a finite amplitude_deg")
-    frac = np.clip((t - start_time) / ramp_time, 0.0, 1.0)
-    return InputSeries.build(t, steering_wheel_angle=math.radians(amplitude_deg) * frac,
-                             target_speed=speed)
+    amplitude = math.radians(amplitude_deg)
+    return _steering_test(
+        lambda t, _speed: amplitude * np.clip((t - start_time) / ramp_time, 0.0, 1.0),
+        speed_kmh=speed_kmh, duration=duration, sample_time=sample_time)
 
 
-def sine_steer(
-    *,
-    speed_kmh: float = 70.0,
-    duration: float = 8.0,
-    sample_time: float = DEFAULT_SAMPLE_TIME,
-    amplitude_deg: float = 30.0,
-    frequency: float = 0.5,
-    start_time: float = 1.0,
-    cycles: float = 2.0,
-) -> InputSeries:
-    speed = _check_speed(speed_kmh)
-    t = _time_axis(duration, sample_time)
+def sine_steer(*, speed_kmh: float = 70.0, duration: float = 8.0,
+               sample_time: float = DEFAULT_SAMPLE_TIME, amplitude_deg: float = 30.0,
+               frequency: float = 0.5, start_time: float = 1.0, cycles: float = 2.0
+               ) -> InputSeries:
+    """``amplitude_deg sin(2 pi frequency (t - start_time))`` for ``cycles`` periods."""
     if not (0.0 < frequency <= 20.0):
         raise ScenarioError(f"frequency = {frequency!r} Hz is outside (0, 20] Hz")
-    phase = 2.0 * np.pi * frequency * (t - start_time)
-    active = (t >= start_time) & (phase <= 2.0 * np.pi * cycles)
-    swa = np.where(active, math.radians(amplitude_deg) * np.sin(phase), 0.0)
-    return InputSeries.build(t, steering_wheel_angle=swa, target_speed=speed)
+    amplitude = math.radians(amplitude_deg)
+
+    def steering(t: np.ndarray, _speed: float) -> np.ndarray:
+        phase = 2.0 * np.pi * frequency * (t - start_time)
+        active = (t >= start_time) & (phase <= 2.0 * np.pi * cycles)
+        return np.where(active, amplitude * np.sin(phase), 0.0)
+
+    return _steering_test(steering, speed_kmh=speed_kmh, duration=duration,
+                          sample_time=sample_time)
 
 
 # --- roads ------------------------------------------------------------------------------------

@@ -20,6 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from vehicle_roll_sim.figures import roll_axes, save_figure, save_roll_figure  # noqa: E402
 from vehicle_roll_sim.tuning.objectives import DIVERGED_OBJECTIVE  # noqa: E402
 
 OBJECTIVE_LABELS = {
@@ -67,10 +68,7 @@ def plot_pareto(
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(path, fig)
 
 
 def plot_overlay(
@@ -82,8 +80,7 @@ def plot_overlay(
     window: tuple[float, float],
 ) -> Path:
     """Roll angle and rate of the benchmark and the ``curves`` (label, t, angle, rate)."""
-    path = Path(path)
-    fig, (ax_angle, ax_rate) = plt.subplots(2, 1, figsize=(8.0, 6.0), sharex=True)
+    fig, ax_angle, ax_rate = roll_axes()
     t_ref, angle_ref, rate_ref = reference
     ax_angle.plot(t_ref, np.degrees(angle_ref), color="black", linewidth=1.6,
                   label="benchmark")
@@ -99,18 +96,6 @@ def plot_overlay(
     start, end = window
     t_min = float(min([t_ref[0]] + [c[1][0] for c in curves if len(c[1])]))
     t_max = float(max([t_ref[-1]] + [c[1][-1] for c in curves if len(c[1])]))
-    for ax in (ax_angle, ax_rate):
-        ax.grid(True, alpha=0.3)
-        if start > t_min:
-            ax.axvspan(t_min, start, color="0.9", zorder=0)
-        if end < t_max:
-            ax.axvspan(end, t_max, color="0.9", zorder=0)
-    ax_angle.set_ylabel("roll angle [deg]")
-    ax_rate.set_ylabel("roll rate [deg/s]")
-    ax_rate.set_xlabel("time [s] (shaded: outside the comparison window)")
-    ax_angle.set_title(title)
-    ax_angle.legend(loc="best", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    shaded = [span for span in ((t_min, start), (end, t_max)) if span[0] < span[1]]
+    return save_roll_figure(path, fig, ax_angle, ax_rate, title=title, shaded=shaded,
+                            time_label="time [s] (shaded: outside the comparison window)")

@@ -1,0 +1,130 @@
+"""Suspension kinematics against jounce and the tyres' camber thrust (extended import).
+
+Rules (``docs/carsim.md`` states them with the others):
+
+* ``toe_jounce_<axle>``: the slope of ``TOE(a,s)`` (toe-in per jounce, CarSim's sign: > 0 toe
+  in) at the design position, least squares over +-10 mm of jounce (as the kinematic roll
+  centre), mean of left and right; times ``TOE_GAIN``, over ``JNC_SCALE_TOE``.
+* ``camber_jounce_<axle>``: the same for ``CAMBER(a,s)`` (camber against the body, > 0 top
+  outward).
+* Both for independent suspensions only (a solid axle's wheels steer and lean with the axle:
+  left out; ``solid_axle_<axle> = 1`` instead, where ``L_SPRINGS`` or ``M_US_AXLE`` is given).
+* ``tyre_camber_stiffness``: ``-KGAMMA(Fz) / Fz`` (CarSim's camber thrust coefficient, N per
+  deg of inclination, < 0: the force points to the side the top leans), the least-squares
+  slope through the origin of the table over loads 0 .. 2 FZ_STATIC (else the whole table),
+  mean over the tyres; converted to per rad.
+
+A keyword that is absent leaves its parameter out (0: none, the vehicle as before); a table
+that cannot be used raises :class:`~vehicle_roll_sim.errors.CarsimError` naming the file, the
+line and the keyword.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from vehicle_roll_sim.carsim.reduction_aero import aerodynamics
+from vehicle_roll_sim.carsim.reduction_fits import KINEMATICS_SLOPE, KINEMATICS_WINDOW, mean
+from vehicle_roll_sim.carsim.reduction_quantities import (
+    AXLES,
+    CORNERS,
+    FORCE,
+    Missing,
+    Reduction,
+    attempt,
+)
+from vehicle_roll_sim.carsim.units import ANGLE, LENGTH
+from vehicle_roll_sim.errors import CarsimError
+
+_KINEMATICS = (("toe", "TOE", "toe-in"), ("camber", "CAMBER", "camber (top outward)"))
+
+
+def suspension_kinematics(r: Reduction) -> None:
+    """Apply every rule of this module and the aerodynamics of :mod:`.reduction_aero` (each
+    left out when its keywords are absent)."""
+    for axle_name, axle in AXLES:
+        if _solid_axle(r, axle):
+            r.put(f"solid_axle_{axle_name}", 1.0, [],
+                  f"1: a solid axle {axle} (L_SPRINGS or M_US_AXLE({axle}) present); its wheels "
+                  "lean with the axle", "1")
+        for ours, family, what in _KINEMATICS:
+            attempt(_jounce_slope, r, f"{ours}_jounce_{axle_name}", family, what, axle)
+    attempt(_camber_stiffness, r)
+    aerodynamics(r)
+
+
+def _solid_axle(r: Reduction, axle: int) -> bool:
+    return r.par.get("L_SPRINGS", axle) is not None or r.par.get("M_US_AXLE", axle) is not None
+
+
+def _jounce_slope(r: Reduction, name: str, family: str, what: str, axle: int) -> None:
+    if _solid_axle(r, axle):
+        raise Missing("solid axle")
+    slopes: list[float] = []
+    inputs: list[dict[str, Any]] = []
+    rule = ""
+    for side in (1, 2):
+        quantity, rule = r.reducer.function_slope(family, (axle, side), LENGTH, ANGLE,
+                                                  KINEMATICS_SLOPE)
+        slopes.append(quantity.value)
+        inputs.extend(quantity.inputs)
+    r.put(name, mean(slopes), inputs,
+          f"{what} per unit jounce: slope of {family}({axle},1|2) at design [{rule}; window "
+          f"+-{KINEMATICS_WINDOW * 1000:g} mm], mean of left and right", "rad/m")
+
+
+def _camber_stiffness(r: Reduction) -> None:
+    values: list[float] = []
+    inputs: list[dict[str, Any]] = []
+    for _corner, index in CORNERS:
+        offset = r.par.get("KGAMMA_OFFSET", *index)
+        if offset is not None and offset.value not in (None, 0.0):
+            raise CarsimError(f"{r.par.path}: line {offset.line}: {offset.keyword}: a non-zero "
+                              "camber thrust offset (a force at zero inclination) is not "
+                              "supported")
+        table = r.par.table("KGAMMA_TABLE", *index)
+        coefficient = r.par.get("KGAMMA_COEFFICIENT", *index)
+        if table is None and (coefficient is None or coefficient.value is None):
+            continue
+        if table is not None:
+            # KGAMMA: N per deg of inclination against the load (N)
+            loads, thrust, record = r.reducer.table("KGAMMA_TABLE", index, FORCE,
+                                                    (1, 1, -2, -1))
+            static = r.par.calc("FZ_STATIC", *index)
+            top = (2.0 * float(static.value) if static is not None and static.value
+                   else float(loads[-1]))
+            mask = (loads >= 0.0) & (loads <= top * (1 + 1e-9))
+            if np.count_nonzero(mask & (loads > 0.0)) < 1:
+                raise CarsimError(f"{r.par.path}: line {record['line']}: KGAMMA_TABLE: no "
+                                  "row with a positive load to fit")
+            x, y = loads[mask], thrust[mask]
+            per_load = float(np.dot(x, y) / np.dot(x, x))  # N/rad per N
+            inputs.append(record)
+            scale = r.par.get("FZ_SCALE_KGAMMA", *index)
+            if scale is not None and scale.value not in (None, 0.0):
+                per_load /= float(scale.value)  # KGAMMA(Fz / scale)
+                inputs.append({"keyword": scale.keyword, "raw_value": scale.text,
+                               "unit": "-", "line": scale.line})
+        else:
+            assert coefficient is not None
+            # a constant coefficient: N/deg, taken at the static load
+            static = r.reducer.scalar("FZ_STATIC", index, FORCE, calc=True)
+            per_deg = r.reducer.scalar("KGAMMA_COEFFICIENT", index, (1, 1, -2, -1))
+            per_load = per_deg.value / static.value
+            inputs.extend(per_deg.inputs + static.inputs)
+        gain = r.reducer.optional("KGAMMA_GAIN", index, (0, 0, 0, 0), 1.0)
+        inputs.extend(gain.inputs)
+        values.append(-per_load * gain.value)
+    if not values:
+        raise Missing("KGAMMA")
+    value = mean(values)
+    if value < 0.0:
+        raise CarsimError(f"{r.par.path}: KGAMMA: camber thrust away from the lean "
+                          f"({-value:g} per rad per N) is not supported")
+    r.put("tyre_camber_stiffness", value, inputs,
+          "-KGAMMA / Fz: least-squares slope through the origin of KGAMMA_TABLE (N/deg "
+          "against load) over loads 0 .. 2 FZ_STATIC, per rad, mean over the tyres "
+          f"({math.degrees(1.0):.4g} deg per rad)", "1/rad")
