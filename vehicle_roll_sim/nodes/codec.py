@@ -1,8 +1,9 @@
 """One codec per message type, derived from the generated message class.
 
-Every message the simulator and the player move per sample is a ``std_msgs/Header``
-followed by float64 fields: scalars, fixed arrays (``float64[4]``) and nested messages of
-float64 (``sensor_msgs/Imu``'s ``geometry_msgs/Quaternion``, ...). A :class:`Codec` reads
+Every message the simulator and the player move per sample is a ``std_msgs/Header``,
+optionally strings fixed per publisher (``nav_msgs/Odometry``'s ``child_frame_id``), then
+float64 fields: scalars, fixed arrays (``float64[4]``) and nested messages of float64
+(``sensor_msgs/Imu``'s ``geometry_msgs/Quaternion``, ...). A :class:`Codec` reads
 that field list from the class (``get_fields_and_field_types()``, the ``.msg`` definition as
 rosidl generated it), so no field is spelled out here, and converts between the message's
 serialized CDR bytes (what DDS and the bags carry) and ``(stamp ns, values)``, the values
@@ -10,8 +11,9 @@ flattened in field order. That skips building Python message objects per sample.
 
 CDR: a 4-byte encapsulation header, then the fields, each aligned to its size relative to
 the payload start: stamp (int32 sec, uint32 nanosec), frame_id (uint32 length including the
-NUL, the bytes), padding to 8, the float64 values. Only plain CDR (XCDR1, little or big
-endian: what rmw_fastrtps and rmw_cyclonedds send, and what rosbag2 stores) is parsed here;
+NUL, the bytes), each further string (aligned to 4: uint32 length, the bytes), padding to
+8, the float64 values. Only plain CDR (XCDR1, little or big endian: what rmw_fastrtps and
+rmw_cyclonedds send, and what rosbag2 stores) is parsed here;
 :meth:`Codec.decode_any` hands anything else to rclpy's deserializer.
 """
 
@@ -25,6 +27,7 @@ from typing import Any
 
 import numpy as np
 from builtin_interfaces.msg import Time
+from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
@@ -90,8 +93,10 @@ def _float_fields(fields: Sequence[tuple[str, str]], owner: str,
 
 class Codec:
     """CDR bytes <-> (stamp, values) of a header + float64 message type (see the module
-    docstring). ``names`` are the fields after the header (nested ones as 'a.b'),
-    ``labels`` one (label, field name) per value: ``('height[fl]', 'height')``."""
+    docstring). ``names`` are the float64 fields after the header (nested ones as 'a.b'),
+    ``labels`` one (label, field name) per value: ``('height[fl]', 'height')``;
+    ``strings`` the string fields between the header and them (their text is the
+    encoder's, not part of the values)."""
 
     def __init__(self, msg_type: Any) -> None:
         fields = list(msg_type.get_fields_and_field_types().items())
@@ -99,9 +104,14 @@ class Codec:
             raise TypeError(f"{msg_type.__name__} does not start with a std_msgs/Header")
         self.msg_type = msg_type
         self.name: str = msg_type.__name__
+        rest = fields[1:]
+        strings: list[str] = []
+        while rest and rest[0][1] == "string":
+            strings.append(rest.pop(0)[0])
+        self.strings: tuple[str, ...] = tuple(strings)
         self._slices: dict[str, slice] = {}
         labels: list[tuple[str, str]] = []
-        for path, count in _float_fields(fields[1:], self.name):
+        for path, count in _float_fields(rest, self.name):
             self._slices[path] = slice(len(labels), len(labels) + count)
             if count == 1:
                 labels.append((path, path))
@@ -119,8 +129,7 @@ class Codec:
         return self._slices[name]
 
     # ------------------------------------------------------------------------ decoding
-    @staticmethod
-    def _layout(data: bytes) -> tuple[str, int, int, int] | None:
+    def _layout(self, data: bytes) -> tuple[str, int, int, int] | None:
         """(byte order, sec, nanosec, offset of the first float64) of plain CDR."""
         if len(data) < 16 or data[0] != 0 or data[1] > 1:
             return None
@@ -128,7 +137,16 @@ class Codec:
         sec, nanosec, length = struct.unpack_from(order + "iII", data, 4)
         if length < 1:
             return None
-        return order, sec, nanosec, 4 + ((12 + length + 7) & ~7)
+        end = 12 + length  # relative to the payload, after the 4-byte encapsulation
+        for _name in self.strings:
+            end = (end + 3) & ~3
+            if 4 + end + 4 > len(data):
+                return None
+            (length,) = struct.unpack_from(order + "I", data, 4 + end)
+            if length < 1:
+                return None
+            end += 4 + length
+        return order, sec, nanosec, 4 + ((end + 7) & ~7)
 
     def decode(self, data: bytes) -> tuple[int, tuple[float, ...]] | None:
         """(stamp ns, values) of plain CDR bytes; None for another encoding or too few
@@ -179,17 +197,21 @@ class Codec:
                 out.extend(float(v) for v in value)
         return tuple(out)
 
-    def encoder(self, frame_id: str = "") -> Encoder:
-        return Encoder(self, frame_id)
+    def encoder(self, frame_id: str = "", strings: Sequence[str] = ()) -> Encoder:
+        return Encoder(self, frame_id, strings)
 
 
 class Encoder:
-    """Serializes one message type with a fixed frame_id (little-endian plain CDR)."""
+    """Serializes one message type with a fixed frame_id and fixed texts of the codec's
+    ``strings`` (little-endian plain CDR)."""
 
-    def __init__(self, codec: Codec, frame_id: str = "") -> None:
+    def __init__(self, codec: Codec, frame_id: str = "", strings: Sequence[str] = ()
+                 ) -> None:
         self.codec = codec
         self._middle = b""
-        self.frame_id = frame_id
+        self._frame_id = frame_id
+        self._strings: tuple[str, ...] = ("",) * len(codec.strings)
+        self.strings = tuple(strings) or self._strings
 
     @property
     def frame_id(self) -> str:
@@ -197,10 +219,33 @@ class Encoder:
 
     @frame_id.setter
     def frame_id(self, frame_id: str) -> None:
-        text = frame_id.encode("utf-8") + b"\x00"
-        pad = (-(12 + len(text))) % 8
         self._frame_id = frame_id
-        self._middle = struct.pack("<I", len(text)) + text + b"\x00" * pad
+        self._build()
+
+    @property
+    def strings(self) -> tuple[str, ...]:
+        """The texts of the codec's string fields, in order."""
+        return self._strings
+
+    @strings.setter
+    def strings(self, texts: Sequence[str]) -> None:
+        if len(texts) != len(self.codec.strings):
+            raise ValueError(f"{self.codec.name}: {len(texts)} strings, expected "
+                             f"{len(self.codec.strings)} ({', '.join(self.codec.strings)})")
+        self._strings = tuple(texts)
+        self._build()
+
+    def _build(self) -> None:
+        """The bytes between the stamp and the float64 values."""
+        parts: list[bytes] = []
+        end = 8  # relative to the payload: the stamp is before
+        for i, string in enumerate((self._frame_id, *self._strings)):
+            text = string.encode("utf-8") + b"\x00"
+            pad = (-end) % 4 if i else 0
+            parts.append(b"\x00" * pad + struct.pack("<I", len(text)) + text)
+            end += pad + 4 + len(text)
+        parts.append(b"\x00" * ((-end) % 8))
+        self._middle = b"".join(parts)
 
     def encode(self, stamp_ns: int, values: Sequence[float] | np.ndarray) -> bytes:
         """The CDR bytes of the message at ``stamp_ns`` with ``values`` (field order)."""
@@ -219,3 +264,4 @@ ARB_COMMAND = Codec(AntiRollBarCommand)
 ROLL_STATE = Codec(RollState)
 WHEEL_STATES = Codec(WheelStates)
 IMU = Codec(Imu)
+ODOMETRY = Codec(Odometry)

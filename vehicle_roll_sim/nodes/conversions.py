@@ -4,7 +4,7 @@ codecs of :mod:`.codec`:
 * :class:`Input`: an input topic, its codec, its slot in the engine's input row and its
   plausibility check (:data:`DRIVER_INPUT`, :data:`ROAD_INPUT`, :data:`ARB_COMMAND`);
 * :class:`Outputs`: the engine's channels (layout ``layout.CH_*``) -> the serialized
-  ``roll_state``, ``wheel_states`` and ``imu`` messages;
+  ``roll_state``, ``wheel_states``, ``imu`` and ``odom`` messages;
 * ``RunScenario`` requests <-> :class:`~vehicle_roll_sim.series.InputSeries`
   (:func:`scenario_inputs`, :func:`scenario_request`).
 
@@ -30,11 +30,15 @@ from vehicle_roll_sim.nodes import codec
 from vehicle_roll_sim.nodes.sim_io import ARB, DRIVER, MAX_TARGET_SPEED, ROAD, values_problem
 from vehicle_roll_sim.physics.layout import (
     CH_HEADING,
+    CH_HEAVE,
     CH_LATERAL_ACCELERATION,
     CH_LATERAL_SPEED,
+    CH_LONGITUDINAL_SPEED,
     CH_PITCH_ANGLE,
     CH_ROLL_ANGLE,
     CH_ROLL_RATE,
+    CH_X_POSITION,
+    CH_Y_POSITION,
     CH_YAW_RATE,
     ROLL_STATE_CHANNELS,
     WHEEL_STATE_CHANNELS,
@@ -113,6 +117,14 @@ _IMU_RATE = slice(codec.IMU.slice("angular_velocity.x").start,
                   codec.IMU.slice("angular_velocity.z").stop)
 _IMU_ACCEL = slice(codec.IMU.slice("linear_acceleration.x").start,
                    codec.IMU.slice("linear_acceleration.z").stop)
+_ODOM_POSITION = slice(codec.ODOMETRY.slice("pose.pose.position.x").start,
+                       codec.ODOMETRY.slice("pose.pose.position.z").stop)
+_ODOM_ORIENTATION = slice(codec.ODOMETRY.slice("pose.pose.orientation.x").start,
+                          codec.ODOMETRY.slice("pose.pose.orientation.w").stop)
+_ODOM_LINEAR = slice(codec.ODOMETRY.slice("twist.twist.linear.x").start,
+                     codec.ODOMETRY.slice("twist.twist.linear.z").stop)
+_ODOM_ANGULAR = slice(codec.ODOMETRY.slice("twist.twist.angular.x").start,
+                      codec.ODOMETRY.slice("twist.twist.angular.z").stop)
 
 
 class Outputs:
@@ -128,17 +140,32 @@ class Outputs:
     * covariances: all zeros, which sensor_msgs/Imu defines as "covariance unknown"; the
       simulated values are exact (no noise model). Element 0 would be -1 for data that is
       not produced; every field is produced here.
+
+    Odometry (nav_msgs/Odometry), header frame ``odom_frame_id`` (the ground-fixed frame
+    the run starts in; a reset starts again at its origin), child frame ``frame_id``:
+
+    * pose: position (x, y, heave), m: the planar position and the body's vertical
+      displacement from equilibrium; orientation from roll, pitch and heading, as the IMU;
+    * twist, in the child (body) frame: linear (u, v, heave rate), m/s; angular (roll
+      rate, pitch rate, yaw rate), rad/s;
+    * covariances: all zeros (exact values, no noise model).
     """
 
-    def __init__(self, frame_id: str) -> None:
+    def __init__(self, frame_id: str, odom_frame_id: str = "odom") -> None:
         self._roll = codec.ROLL_STATE.encoder(frame_id)
         self._wheels = codec.WHEEL_STATES.encoder(frame_id)
         self._imu = codec.IMU.encoder(frame_id)
+        self._odom = codec.ODOMETRY.encoder(odom_frame_id, (frame_id,))
         self._imu_values = np.zeros(codec.IMU.size)
+        self._odom_values = np.zeros(codec.ODOMETRY.size)
 
     def set_frame_id(self, frame_id: str) -> None:
         for encoder in (self._roll, self._wheels, self._imu):
             encoder.frame_id = frame_id
+        self._odom.strings = (frame_id,)
+
+    def set_odom_frame_id(self, odom_frame_id: str) -> None:
+        self._odom.frame_id = odom_frame_id
 
     def roll_state(self, stamp_ns: int, ch: np.ndarray) -> bytes:
         return self._roll.encode(stamp_ns, ch[_ROLL_INDEX])
@@ -157,6 +184,18 @@ class Outputs:
         values[_IMU_ACCEL] = specific_force(roll, pitch, accel_x,
                                             float(ch[CH_LATERAL_ACCELERATION]))
         return self._imu.encode(stamp_ns, values)
+
+    def odometry(self, stamp_ns: int, ch: np.ndarray, pitch_rate: float,
+                 heave_rate: float) -> bytes:
+        """The Odometry at ``stamp_ns`` (see the class docstring)."""
+        values = self._odom_values
+        values[_ODOM_POSITION] = (ch[CH_X_POSITION], ch[CH_Y_POSITION], ch[CH_HEAVE])
+        values[_ODOM_ORIENTATION] = quaternion_from_euler(
+            float(ch[CH_ROLL_ANGLE]), float(ch[CH_PITCH_ANGLE]), float(ch[CH_HEADING]))
+        values[_ODOM_LINEAR] = (ch[CH_LONGITUDINAL_SPEED], ch[CH_LATERAL_SPEED],
+                                float(heave_rate))
+        values[_ODOM_ANGULAR] = (ch[CH_ROLL_RATE], float(pitch_rate), ch[CH_YAW_RATE])
+        return self._odom.encode(stamp_ns, values)
 
 
 def float_array(values: np.ndarray | Sequence[float]) -> array.array:

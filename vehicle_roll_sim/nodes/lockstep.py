@@ -46,7 +46,7 @@ from vehicle_roll_sim.nodes.sim_io import (
     neutral_row,
 )
 from vehicle_roll_sim.physics.engine import Stepper
-from vehicle_roll_sim.physics.layout import CH_LONGITUDINAL_SPEED, PITCH_RATE
+from vehicle_roll_sim.physics.layout import CH_LONGITUDINAL_SPEED, HEAVE_RATE, PITCH_RATE
 
 MAX_PENDING = 100_000  # samples waiting for their road / command
 WAIT_TIMEOUT = 1.0  # s of wall time a sample waits for its road / command
@@ -73,6 +73,8 @@ class LockstepPairing:
     ScenarioError); ``emit`` publishes a processed sample; ``road_has_publishers`` and
     ``arb_has_publishers`` say whether anyone publishes those topics; ``on_drop(what,
     why)`` counts a sample dropped because too many wait; ``clock`` is monotonic seconds.
+    :attr:`waits` counts the samples that had to wait for their road or command,
+    :attr:`timeouts` those of them processed after ``wait_timeout`` without it.
     """
 
     def __init__(self, start_run: Callable[[float], Stepper],
@@ -104,6 +106,8 @@ class LockstepPairing:
         self._run: _Run | None = None
         self._blocked_since: float | None = None
         self._road_warned = -math.inf
+        self.waits = 0
+        self.timeouts = 0
 
     @property
     def pending(self) -> int:
@@ -188,9 +192,11 @@ class LockstepPairing:
                 now = self._clock()
                 if self._blocked_since is None:
                     self._blocked_since = now
+                    self.waits += 1
                     return
                 if now - self._blocked_since < self.wait_timeout:
                     return
+                self.timeouts += 1
                 if not arb_ok and self._run is not None:
                     self._run.arb_synced = False
                     self._log.warning(
@@ -239,4 +245,6 @@ class LockstepPairing:
         ax = ((ch[CH_LONGITUDINAL_SPEED] - run.prev_u) / dt_out
               if run.prev_ns is not None and dt_out > 0.0 else 0.0)
         run.prev_ns, run.prev_t, run.prev_u = stamp, t, float(ch[CH_LONGITUDINAL_SPEED])
-        self._emit(SimOutput(stamp, ch, float(run.stepper.state[PITCH_RATE]), float(ax)))
+        state = run.stepper.state
+        self._emit(SimOutput(stamp, ch, float(state[PITCH_RATE]), float(ax),
+                             float(state[HEAVE_RATE])))

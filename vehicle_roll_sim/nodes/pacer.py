@@ -5,14 +5,20 @@
   periods (a late tick is caught up: simulation time never drifts from the clock), and
   emits the outputs stamped with the time the state belongs to: reset time + simulation
   time on the clock, or the simulation time itself (``sim_time_stamps``, when the node
-  publishes ``/clock`` from it). A clock jump of more than ``max_catch_up`` periods
-  ahead continues from now; a clock going backwards restarts the periods from now.
+  publishes ``/clock`` from it). That simulation time continues across a reset (the new
+  run's time 0 is the old run's last time), so ``/clock`` never goes backwards, unless
+  ``restart_clock`` asks for the time to restart at 0 with every reset. A clock jump of
+  more than ``max_catch_up`` periods ahead continues from now; a clock going backwards
+  restarts the periods from now.
 * :class:`Pacer`: a thread that sleeps to each period's absolute deadline on the clock,
   then ticks (an executor timer wakes with about ten times the jitter). With
   ``use_sim_time`` the node ticks from a ROS timer on ``/clock`` instead.
 
 The executor thread (inputs, resets) and the pacing thread share a :class:`RealtimeRun`
-through its lock; ``emit`` runs under it, so a reset never interleaves with a publish.
+through its lock. ``emit`` (the publishing) runs after the lock is released, so a
+subscriber that holds up a publish never holds up the inputs or a reset; one thread
+ticks, so the samples are emitted in order. A reset between a tick's stepping and its
+emit leaves that sample to go out with its (earlier) stamp.
 """
 
 from __future__ import annotations
@@ -25,7 +31,7 @@ from collections.abc import Callable
 from vehicle_roll_sim.errors import SimulationDiverged
 from vehicle_roll_sim.nodes.sim_io import Log, SimOutput, Values, neutral_row
 from vehicle_roll_sim.physics.engine import Stepper
-from vehicle_roll_sim.physics.layout import CH_LONGITUDINAL_SPEED, PITCH_RATE
+from vehicle_roll_sim.physics.layout import CH_LONGITUDINAL_SPEED, HEAVE_RATE, PITCH_RATE
 
 MAX_CATCH_UP_TICKS = 100  # late ticks caught up; a larger jump is not
 MAX_SLEEP_S = 0.1  # the pacing thread looks at its stop flag at least this often
@@ -39,6 +45,7 @@ class RealtimeRun:
     def __init__(self, start_run: Callable[[float], Stepper],
                  emit: Callable[[SimOutput], None], *, now_ns: Callable[[], int],
                  period_ns: int, log: Log, sim_time_stamps: bool = False,
+                 restart_clock: bool = False,
                  max_catch_up: int = MAX_CATCH_UP_TICKS) -> None:
         if period_ns <= 0:
             raise ValueError(f"period_ns = {period_ns} must be positive")
@@ -49,6 +56,7 @@ class RealtimeRun:
         self.period_ns = int(period_ns)
         self._log = log
         self._sim_time_stamps = sim_time_stamps
+        self._restart_clock = restart_clock
         self._max_catch_up = max_catch_up
         self._initial_speed = 0.0
         self._stepper: Stepper | None = None
@@ -57,13 +65,24 @@ class RealtimeRun:
         self._tick = 0
         self._prev_u = math.nan
         self._start_ns = 0
+        self._base_ns = 0  # simulation time at the last reset (sim_time_stamps)
 
     def reset(self, initial_speed: float) -> None:
         """Equilibrium at ``initial_speed``, the inputs neutral, the periods from now."""
         with self.lock:
             self._reset(initial_speed)
 
+    @property
+    def sim_time_ns(self) -> int:
+        """The simulation time reached, continuing across resets (unless
+        ``restart_clock``): what ``/clock`` carries with ``sim_time_stamps``."""
+        with self.lock:
+            return self._base_ns + self._tick * self.period_ns
+
     def _reset(self, initial_speed: float) -> None:
+        if self._stepper is not None:  # the first reset starts at 0
+            self._base_ns = 0 if self._restart_clock else (
+                self._base_ns + self._tick * self.period_ns)
         self._stepper = self._start_run(initial_speed)
         self._initial_speed = initial_speed
         self._row = neutral_row(initial_speed)
@@ -86,11 +105,14 @@ class RealtimeRun:
 
     def tick(self) -> None:
         """One period: advance to the time elapsed since the reset in whole periods and
-        emit the state (nothing when no whole period has passed)."""
+        emit the state (nothing when no whole period has passed), the emit outside the
+        lock."""
         with self.lock:
-            self._tick_locked()
+            out = self._tick_locked()
+        if out is not None:
+            self._emit(out)
 
-    def _tick_locked(self) -> None:
+    def _tick_locked(self) -> SimOutput | None:
         stepper = self._stepper
         if stepper is None:
             raise RuntimeError("RealtimeRun.tick before reset")
@@ -110,7 +132,7 @@ class RealtimeRun:
         if tick <= self._tick:
             if elapsed_ns < 0:  # the clock went backwards (e.g. a replayed /clock)
                 self._start_ns = now_ns - self._tick * period_ns
-            return
+            return None
         t_prev = self._tick * period
         try:
             if self._row_changed:  # zero-order hold: the new inputs from now on
@@ -122,12 +144,14 @@ class RealtimeRun:
         except SimulationDiverged as err:
             self._log.error(f"realtime run diverged; reset to equilibrium: {err}")
             self._reset(self._initial_speed)
-            return
+            return None
         ax = (ch[CH_LONGITUDINAL_SPEED] - self._prev_u) / (t - t_prev)
         self._prev_u = float(ch[CH_LONGITUDINAL_SPEED])
         sim_ns = tick * period_ns
-        stamp = sim_ns if self._sim_time_stamps else self._start_ns + sim_ns
-        self._emit(SimOutput(stamp, ch, float(stepper.state[PITCH_RATE]), float(ax)))
+        stamp = self._base_ns + sim_ns if self._sim_time_stamps else self._start_ns + sim_ns
+        state = stepper.state
+        return SimOutput(stamp, ch, float(state[PITCH_RATE]), float(ax),
+                         float(state[HEAVE_RATE]))
 
 
 class Pacer:

@@ -99,12 +99,14 @@ def neutral_row(target_speed: float = 0.0) -> np.ndarray:
 @dataclass(frozen=True)
 class SimOutput:
     """One sample to publish: the engine's channels (layout ``layout.CH_*``) at
-    ``stamp_ns``, the pitch rate (rad/s) and du/dt (m/s^2) for the IMU."""
+    ``stamp_ns``, the pitch rate (rad/s) and du/dt (m/s^2) for the IMU, the heave rate
+    (m/s) for the odometry."""
 
     stamp_ns: int
     channels: np.ndarray
     pitch_rate: float
     accel_x: float
+    heave_rate: float = 0.0
 
 
 class Log(Protocol):

@@ -154,7 +154,11 @@ K_LIFT_FRONT = 57  # N s^2/m^2: 0.5 rho ClA of the front axle (aerodynamic lift,
 K_LIFT_REAR = 58
 K_SOLID_FRONT = 59  # 1: the axle's wheels lean with the axle (solid axle), not the body
 K_SOLID_REAR = 60
-K_TYRE = 61  # Magic Formula tyre block
+K_SUSPENSION_TABLE = 61  # 0: linear suspension; else the suspension block's start in the block
+K_TYRE = 62  # Magic Formula tyre block
 N_COEFFICIENTS = K_TYRE + N_TYRE_COEFFICIENTS
 #: A table-tyre vehicle's table block (tyre_table.TyreTables.packed) follows at N_COEFFICIENTS.
 K_TYRE_TABLE = N_COEFFICIENTS
+#: A vehicle with suspension tables (suspension_table.SuspensionTables.packed) has their block
+#: after the tyre table block (or at N_COEFFICIENTS without one); K_SUSPENSION_TABLE holds
+#: where.

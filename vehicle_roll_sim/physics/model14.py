@@ -114,6 +114,7 @@ from vehicle_roll_sim.physics.layout import (
     K_SPRUNG_MASS,
     K_STATIC_LOAD,
     K_STEERING_RATIO,
+    K_SUSPENSION_TABLE,
     K_TOE_FRONT,
     K_TOE_REAR,
     K_TOTAL_MASS,
@@ -145,6 +146,7 @@ from vehicle_roll_sim.physics.layout import (
 )
 from vehicle_roll_sim.physics.params import AIR_DENSITY, GRAVITY, VehicleParameters
 from vehicle_roll_sim.physics.tyre import N_TYRE_COEFFICIENTS, tyre_coefficients, tyre_forces
+from vehicle_roll_sim.physics.suspension_table import aux_roll, corner_force
 from vehicle_roll_sim.physics.tyre_table import table_tyre_forces
 
 
@@ -216,6 +218,9 @@ def coefficients(params: VehicleParameters) -> np.ndarray:
     if p.tyre_tables is not None:
         kc[K_TYRE_MODEL] = 1.0
         kc = np.concatenate([kc, p.tyre_tables.packed()])
+    if p.suspension_tables is not None and not p.suspension_tables.empty:
+        kc[K_SUSPENSION_TABLE] = len(kc)
+        kc = np.concatenate([kc, p.suspension_tables.packed()])
     return kc
 
 
@@ -413,9 +418,16 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
     phi_axle_r = (x[UNSPRUNG_POSITION + 2] - x[UNSPRUNG_POSITION + 3]) / t_r
     phid_axle_f = (x[UNSPRUNG_VELOCITY] - x[UNSPRUNG_VELOCITY + 1]) / t_f
     phid_axle_r = (x[UNSPRUNG_VELOCITY + 2] - x[UNSPRUNG_VELOCITY + 3]) / t_r
-    bar_f = (-kc[K_BAR_STIFFNESS_FRONT] * (phi - phi_axle_f)
+    susp = int(kc[K_SUSPENSION_TABLE])
+    relative_f = phi - phi_axle_f
+    relative_r = phi - phi_axle_r
+    if susp > 0:
+        # the auxiliary roll moment as its table (normalised: slope 1 at design)
+        relative_f = aux_roll(kc, susp, 0, relative_f)
+        relative_r = aux_roll(kc, susp, 1, relative_r)
+    bar_f = (-kc[K_BAR_STIFFNESS_FRONT] * relative_f
              - kc[K_BAR_DAMPING_FRONT] * (phid - phid_axle_f) + m_front)
-    bar_r = (-kc[K_BAR_STIFFNESS_REAR] * (phi - phi_axle_r)
+    bar_r = (-kc[K_BAR_STIFFNESS_REAR] * relative_r
              - kc[K_BAR_DAMPING_REAR] * (phid - phid_axle_r) + m_rear)
     link_f = fy_front * kc[K_ROLL_CENTRE_FRONT] / t_f
     link_r = fy_rear * kc[K_ROLL_CENTRE_REAR] / t_r
@@ -426,7 +438,11 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         zud = x[UNSPRUNG_VELOCITY + i]
         deflection = zu - (z + yi * phi - xi * theta)
         deflection_rate = zud - (zd + yi * phid - xi * thetad)
-        f_s = kc[K_SPRING + i] * deflection + kc[K_DAMPER + i] * deflection_rate
+        if susp > 0:
+            f_s = corner_force(kc, susp, i, kc[K_SPRING + i], kc[K_DAMPER + i], deflection,
+                               deflection_rate)
+        else:
+            f_s = kc[K_SPRING + i] * deflection + kc[K_DAMPER + i] * deflection_rate
         heave_force += f_s
         roll_moment += yi * f_s
         pitch_moment -= xi * f_s

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from vehicle_roll_sim.errors import ParameterError
+from vehicle_roll_sim.physics.suspension_table import SuspensionTables
 from vehicle_roll_sim.physics.tyre_table import TyreTables
 
 GRAVITY = 9.81  # m/s^2
@@ -250,6 +251,11 @@ class VehicleParameters:
     #: CarSim force carpets per wheel; None runs the Magic Formula (the ``tyre_*`` scalars).
     #: With tables the Magic Formula parameters are unused.
     tyre_tables: TyreTables | None = field(default=None)
+    # --- suspension tables (not scalar parameters: no spec, not tunable) -------------------
+    #: Springs, dampers, stops and auxiliary roll moments as functions (14-DOF only); each
+    #: spring, damper and auxiliary curve is scaled so that its slope at design is its
+    #: scalar (spring_stiffness_xx, damping_xx, roll_stiffness x share). None: linear.
+    suspension_tables: SuspensionTables | None = field(default=None)
 
     def __post_init__(self) -> None:
         for spec in PARAMETER_SPECS.values():
@@ -302,6 +308,10 @@ class VehicleParameters:
         """A copy that runs the given table tyres (None: the Magic Formula)."""
         return dataclasses.replace(self, tyre_tables=tables)
 
+    def with_suspension_tables(self, tables: SuspensionTables | None) -> VehicleParameters:
+        """A copy that runs the given suspension tables (None: linear elements)."""
+        return dataclasses.replace(self, suspension_tables=tables)
+
     @property
     def tyre_model(self) -> str:
         """``table`` (CarSim force carpets) or ``magic_formula``."""
@@ -325,7 +335,7 @@ def _build_specs() -> dict[str, ParameterSpec]:
     specs: dict[str, ParameterSpec] = {}
     for f in dataclasses.fields(VehicleParameters):
         meta = f.metadata
-        if "unit" not in meta:  # the tyre tables: data, not a scalar parameter
+        if "unit" not in meta:  # the tyre and suspension tables: data, not scalars
             continue
         specs[f.name] = ParameterSpec(
             name=f.name,

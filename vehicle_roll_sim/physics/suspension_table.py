@@ -1,0 +1,278 @@
+"""Suspension tables: springs, dampers, bump and rebound stops and the auxiliary roll moment
+as the functions they are (CarSim's ``FS_COMP``/``FS_EXT``, ``FD``, ``F_JNC_STOP``/
+``F_REB_STOP`` and ``MX_AUX``), at the wheel and in SI units.
+
+A vehicle imported from CarSim with ``extended`` physics carries them
+(:class:`SuspensionTables`, on ``VehicleParameters.suspension_tables``); this module holds
+them, packs them into the compiled coefficient block after the tyre table block and
+evaluates them in the kernel (:func:`corner_force`, :func:`aux_roll`). A vehicle without
+them runs the linear springs, dampers and bars of the paper's model, exactly as before.
+
+Rules:
+
+* Every curve is piecewise linear in its points, extrapolated linearly from its first and
+  last segment (a table that must hold its end value says so with a flat last segment).
+* The tuned scalars keep their meaning: the spring, damper and auxiliary-roll curves are
+  scaled in the kernel by ``spring_stiffness_xx``, ``damping_xx`` and the axle's share of
+  ``roll_stiffness``, after division by their own slope at the design point
+  (:func:`design_slope`: the slope of the segment holding 0, the mean of the two segments
+  meeting at 0 where 0 is a point). The importer sets each scalar to that slope, so the
+  imported vehicle reproduces its tables, and a tuner that doubles ``damping_fl`` doubles
+  that damper's whole curve. A curve that is exactly linear gives the scalar model.
+* The spring curve is the wheel force less the static preload (0 at 0 deflection), so the
+  zero state stays the equilibrium; the damper and auxiliary curves pass through 0.
+* Stops are absolute forces (not scaled): the jounce stop acts only beyond its gap (the
+  largest deflection with no force, :func:`stop_gap`), pushing the body up (> 0); the
+  rebound stop only below its gap, pulling it down (< 0).
+
+Conventions as the model's: deflection > 0 is compression (``z_u - z_corner``), force > 0
+pushes the body up and the wheel down; the auxiliary moment's argument is the body's roll
+against the axle's (``phi - phi_axle``), its value the moment resisting it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+
+from vehicle_roll_sim.errors import ParameterError
+
+#: Header of the suspension block: per corner the offsets (from the block start, 0 = none)
+#: of the spring, damper, jounce-stop and rebound-stop curves, per axle the auxiliary roll
+#: curve, then per corner the gaps of the two stops.
+SUSP_SPRING = 0  # 4
+SUSP_DAMPER = 4  # 4
+SUSP_JOUNCE_STOP = 8  # 4
+SUSP_REBOUND_STOP = 12  # 4
+SUSP_AUX = 16  # 2 (front, rear)
+SUSP_JOUNCE_GAP = 18  # 4, m
+SUSP_REBOUND_GAP = 22  # 4, m
+SUSP_HEADER = 26
+
+
+@dataclass(frozen=True)
+class Curve:
+    """``y(x)`` through the points, piecewise linear, extrapolated from the end segments.
+
+    ``x`` strictly increasing (at least 2 points), ``y`` the same length; tuples, so that
+    two vehicles with the same tables compare equal.
+    """
+
+    x: tuple[float, ...]
+    y: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        check_curve(self, name="curve")
+
+    @classmethod
+    def from_arrays(cls, x: Sequence[float] | np.ndarray,
+                    y: Sequence[float] | np.ndarray) -> Curve:
+        return cls(tuple(float(v) for v in x), tuple(float(v) for v in y))
+
+    def __call__(self, value: float) -> float:
+        packed = np.concatenate([[len(self.x)], self.x, self.y])
+        return float(_curve_value(packed, 0, value))
+
+    def scaled(self, factor: float) -> Curve:
+        return Curve(self.x, tuple(v * factor for v in self.y))
+
+    def packed(self, scale: float = 1.0) -> np.ndarray:
+        """This curve's part of the block: point count, the x, the y / scale."""
+        return np.concatenate([[len(self.x)], self.x, np.asarray(self.y) / scale])
+
+
+def check_curve(curve: Curve, *, name: str) -> None:
+    """Raise ParameterError naming the curve and the problem."""
+    if len(curve.x) < 2 or len(curve.x) != len(curve.y):
+        raise ParameterError(f"suspension table {name}: needs at least 2 points and as many "
+                             f"y as x, got {len(curve.x)} x and {len(curve.y)} y")
+    if not all(math.isfinite(v) for v in (*curve.x, *curve.y)):
+        raise ParameterError(f"suspension table {name}: every point must be finite")
+    if any(b <= a for a, b in zip(curve.x, curve.x[1:], strict=False)):
+        raise ParameterError(f"suspension table {name}: x must be strictly increasing")
+
+
+def design_slope(curve: Curve) -> float:
+    """dy/dx at x = 0: the segment holding 0 (the end segment beyond the points), or the
+    mean of the two segments meeting at a point at 0."""
+    x = np.asarray(curve.x)
+    y = np.asarray(curve.y)
+    slopes = np.diff(y) / np.diff(x)
+    hit = np.flatnonzero(x == 0.0)
+    if hit.size:
+        i = int(hit[0])
+        around = [slopes[j] for j in (i - 1, i) if 0 <= j < slopes.size]
+        return float(np.mean(around))
+    i = int(np.clip(np.searchsorted(x, 0.0) - 1, 0, slopes.size - 1))
+    return float(slopes[i])
+
+
+def stop_gap(curve: Curve, *, jounce: bool) -> float:
+    """Where a stop begins to act: for a jounce stop the largest deflection below which the
+    curve gives no upward force (then positive for every larger deflection), for a rebound
+    stop the mirror. Raises ParameterError for a stop that would push the wrong way."""
+    x = np.asarray(curve.x, dtype=float)
+    y = np.asarray(curve.y, dtype=float)
+    if not jounce:  # mirror: x -> -x, y -> -y
+        x, y = -x[::-1], -y[::-1]
+    what = "jounce" if jounce else "rebound"
+    if y[-1] <= 0.0 or y[-1] < y[-2]:
+        raise ParameterError(f"suspension table {what} stop: its force must grow beyond the "
+                             f"stop's contact ({'> 0 at the last' if jounce else '< 0 at the first'}"
+                             " point, steepening outward)")
+    idle = np.flatnonzero(y <= 0.0)
+    if idle.size == 0:  # no point without force: the first segment runs to zero force
+        slope = (y[1] - y[0]) / (x[1] - x[0])
+        if slope <= 0.0:
+            raise ParameterError(f"suspension table {what} stop: acts at every deflection")
+        gap = x[0] - y[0] / slope
+    else:
+        k = int(idle[-1])
+        gap = x[k] + (0.0 - y[k]) / (y[k + 1] - y[k]) * (x[k + 1] - x[k])
+    return float(gap if jounce else -gap)
+
+
+def _optional4(values: Sequence[Curve | None] | None, name: str) -> tuple[Curve | None, ...]:
+    if values is None:
+        return (None,) * 4
+    if len(values) != 4:
+        raise ParameterError(f"suspension tables: {name} needs one entry per corner "
+                             "(FL, FR, RL, RR; None: linear)")
+    return tuple(values)
+
+
+@dataclass(frozen=True)
+class SuspensionTables:
+    """A vehicle's suspension functions at the wheels (FL, FR, RL, RR; axles front, rear).
+
+    ``spring``: wheel force less the static preload (N) against deflection (m);
+    ``damper``: wheel force (N) against deflection rate (m/s); ``jounce_stop`` /
+    ``rebound_stop``: wheel force (N) against deflection (m); ``aux_roll``: roll moment
+    (N m) against the body's roll relative to the axle (rad). ``None`` in a slot keeps that
+    element linear (its scalar parameter).
+    """
+
+    spring: tuple[Curve | None, ...] = (None,) * 4
+    damper: tuple[Curve | None, ...] = (None,) * 4
+    jounce_stop: tuple[Curve | None, ...] = (None,) * 4
+    rebound_stop: tuple[Curve | None, ...] = (None,) * 4
+    aux_roll: tuple[Curve | None, ...] = (None, None)
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        for name in ("spring", "damper", "jounce_stop", "rebound_stop"):
+            object.__setattr__(self, name, _optional4(getattr(self, name), name))
+        if len(self.aux_roll) != 2:
+            raise ParameterError("suspension tables: aux_roll needs one entry per axle "
+                                 "(front, rear; None: linear)")
+        object.__setattr__(self, "aux_roll", tuple(self.aux_roll))
+        for name in ("spring", "damper", "aux_roll"):
+            for i, curve in enumerate(getattr(self, name)):
+                if curve is None:
+                    continue
+                slope = design_slope(curve)
+                if not slope > 0.0:
+                    raise ParameterError(f"suspension table {name}[{i}]: its slope at the "
+                                         f"design point must be > 0, got {slope:g}")
+                if name != "damper" and abs(curve(0.0)) > 1e-6 * max(map(abs, curve.y)):
+                    raise ParameterError(f"suspension table {name}[{i}]: must be 0 at the "
+                                         f"design point (got {curve(0.0):g})")
+        for name, jounce in (("jounce_stop", True), ("rebound_stop", False)):
+            for curve in getattr(self, name):
+                if curve is not None:
+                    stop_gap(curve, jounce=jounce)
+
+    @property
+    def empty(self) -> bool:
+        return all(c is None for c in (*self.spring, *self.damper, *self.jounce_stop,
+                                       *self.rebound_stop, *self.aux_roll))
+
+    def design_slopes(self) -> dict[str, list[float | None]]:
+        """Each scaled curve's slope at design (what the importer sets the scalars to)."""
+        return {name: [None if c is None else design_slope(c) for c in getattr(self, name)]
+                for name in ("spring", "damper", "aux_roll")}
+
+    def packed(self) -> np.ndarray:
+        """The suspension block appended to the 14-DOF coefficient block."""
+        header = np.zeros(SUSP_HEADER)
+        parts: list[np.ndarray] = []
+        offset = SUSP_HEADER
+        slots = ((self.spring, SUSP_SPRING, True), (self.damper, SUSP_DAMPER, True),
+                 (self.jounce_stop, SUSP_JOUNCE_STOP, False),
+                 (self.rebound_stop, SUSP_REBOUND_STOP, False),
+                 (self.aux_roll, SUSP_AUX, True))
+        for curves, slot, normalised in slots:
+            for i, curve in enumerate(curves):
+                if curve is None:
+                    continue
+                block = curve.packed(design_slope(curve) if normalised else 1.0)
+                header[slot + i] = offset
+                parts.append(block)
+                offset += len(block)
+        for i in range(4):
+            jounce, rebound = self.jounce_stop[i], self.rebound_stop[i]
+            header[SUSP_JOUNCE_GAP + i] = (math.inf if jounce is None
+                                           else stop_gap(jounce, jounce=True))
+            header[SUSP_REBOUND_GAP + i] = (-math.inf if rebound is None
+                                            else stop_gap(rebound, jounce=False))
+        return np.concatenate([header, *parts])
+
+
+@nb.njit(cache=True, inline="always")
+def _curve_value(tb: np.ndarray, o: int, value: float) -> float:
+    """The curve at ``tb[o]`` (count, x, y) at ``value``: linear, extrapolated."""
+    n = int(tb[o])
+    xs = o + 1
+    ys = o + 1 + n
+    lo = 0
+    hi = n - 1
+    if value <= tb[xs + 1]:
+        lo = 0
+    elif value >= tb[xs + n - 2]:
+        lo = n - 2
+    else:
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if tb[xs + mid] <= value:
+                lo = mid
+            else:
+                hi = mid
+    x0 = tb[xs + lo]
+    y0 = tb[ys + lo]
+    return y0 + (value - x0) * (tb[ys + lo + 1] - y0) / (tb[xs + lo + 1] - x0)
+
+
+@nb.njit(cache=True, inline="always")
+def corner_force(tb: np.ndarray, start: int, corner: int, stiffness: float, damping: float,
+                 deflection: float, rate: float) -> float:
+    """Suspension force of one corner on the body (> 0 up): spring, damper and stops."""
+    o = int(tb[start + SUSP_SPRING + corner])
+    if o > 0:
+        force = stiffness * _curve_value(tb, start + o, deflection)
+    else:
+        force = stiffness * deflection
+    o = int(tb[start + SUSP_DAMPER + corner])
+    if o > 0:
+        force += damping * _curve_value(tb, start + o, rate)
+    else:
+        force += damping * rate
+    if deflection > tb[start + SUSP_JOUNCE_GAP + corner]:
+        force += _curve_value(tb, start + int(tb[start + SUSP_JOUNCE_STOP + corner]),
+                              deflection)
+    elif deflection < tb[start + SUSP_REBOUND_GAP + corner]:
+        force += _curve_value(tb, start + int(tb[start + SUSP_REBOUND_STOP + corner]),
+                              deflection)
+    return force
+
+
+@nb.njit(cache=True, inline="always")
+def aux_roll(tb: np.ndarray, start: int, axle: int, relative_roll: float) -> float:
+    """The axle's auxiliary roll curve, normalised (slope 1 at 0), at ``phi - phi_axle``."""
+    o = int(tb[start + SUSP_AUX + axle])
+    if o > 0:
+        return _curve_value(tb, start + o, relative_roll)
+    return relative_roll
