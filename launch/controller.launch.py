@@ -8,12 +8,16 @@ sim_node (parameter file ``vehicle``, mode ``mode``) and arb_controller_node
 ``arb_command`` with the same stamp. With ``play:=true`` benchmark_player_node also plays
 ``bag`` into the simulator (rate 0 in lockstep). Drive it yourself otherwise by
 publishing ``driver_input`` (and ``road_input``).
+
+Each launch argument reaches its node parameter as the parameter's declared type
+(``ParameterValue(..., value_type=...)``).
 """
 
 from launch.actions import DeclareLaunchArgument
 from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
 from launch_ros.actions import Node
+from launch_ros.parameter_descriptions import ParameterValue
 from launch_ros.substitutions import FindPackageShare
 
 from launch import LaunchDescription
@@ -37,7 +41,8 @@ def generate_launch_description() -> LaunchDescription:
         Node(package=PACKAGE, executable="sim_node", name="sim_node", namespace=namespace,
              output="screen",
              parameters=[LaunchConfiguration("vehicle"),
-                         {"mode": LaunchConfiguration("mode")}]),
+                         {"mode": ParameterValue(LaunchConfiguration("mode"),
+                                                 value_type=str)}]),
         Node(package=PACKAGE, executable="arb_controller_node", name="arb_controller_node",
              namespace=namespace, output="screen",
              parameters=[PathJoinSubstitution([share, "config", "arb_controller.yaml"])],
@@ -46,5 +51,6 @@ def generate_launch_description() -> LaunchDescription:
              name="benchmark_player_node", namespace=namespace, output="screen",
              condition=IfCondition(LaunchConfiguration("play")),
              parameters=[PathJoinSubstitution([share, "config", "benchmark_player.yaml"]),
-                         {"bag": LaunchConfiguration("bag")}]),
+                         {"bag": ParameterValue(LaunchConfiguration("bag"),
+                                                value_type=str)}]),
     ])

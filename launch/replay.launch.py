@@ -7,11 +7,16 @@ Starts sim_node (lockstep, the vehicle parameter file), benchmark_player_node (t
 ``rate``; 0 = as fast as the simulator answers) and recorder_node (every vehicle_roll_sim
 topic into ``out``, an MCAP rosbag2 directory, closed cleanly on Ctrl-C). All in the
 namespace ``namespace`` (default: none).
+
+Each launch argument reaches its node parameter as the parameter's declared type
+(``ParameterValue(..., value_type=...)``): ``rate:=1`` is the double 1.0, ``out:=2024``
+the string "2024".
 """
 
 from launch.actions import DeclareLaunchArgument
 from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
 from launch_ros.actions import Node
+from launch_ros.parameter_descriptions import ParameterValue
 from launch_ros.substitutions import FindPackageShare
 
 from launch import LaunchDescription
@@ -37,11 +42,12 @@ def generate_launch_description() -> LaunchDescription:
              parameters=[LaunchConfiguration("vehicle"), {"mode": "lockstep"}]),
         Node(package=PACKAGE, executable="recorder_node", name="recorder_node",
              namespace=LaunchConfiguration("namespace"), output="screen",
-             parameters=[{"out": LaunchConfiguration("out")}]),
+             parameters=[{"out": ParameterValue(LaunchConfiguration("out"), value_type=str)}]),
         Node(package=PACKAGE, executable="benchmark_player_node",
              name="benchmark_player_node", namespace=LaunchConfiguration("namespace"),
              output="screen",
              parameters=[PathJoinSubstitution([share, "config", "benchmark_player.yaml"]),
-                         {"bag": LaunchConfiguration("bag"),
-                          "rate": LaunchConfiguration("rate")}]),
+                         {"bag": ParameterValue(LaunchConfiguration("bag"), value_type=str),
+                          "rate": ParameterValue(LaunchConfiguration("rate"),
+                                                 value_type=float)}]),
     ])

@@ -90,6 +90,8 @@ def test_a_stamp_waits_for_its_road() -> None:
     h.pairing.add_road(T0 + 3 * DT, (0.3, 0.3, 0.3, 0.3))
     assert h.stamps == [T0, T0 + DT, T0 + 2 * DT]
     assert list(h.rows()[-1][ROAD]) == [0.1] * 4
+    # the counters /diagnostics reports: two samples waited, none timed out
+    assert (h.pairing.waits, h.pairing.timeouts) == (2, 0)
 
 
 def test_stamps_going_back_start_a_new_run() -> None:
@@ -149,6 +151,7 @@ def test_waits_end_after_the_timeout() -> None:
     assert len(h.out) == 2 and h.log.count("warning", "no arb_command") == 1
     h.pairing.add_driver(T0 + 2 * DT, driver())  # the controller is not waited for again
     assert len(h.out) == 3
+    assert (h.pairing.waits, h.pairing.timeouts) == (1, 1)
     # a missing road: processed after the wait, one warning per 2 s
     h = Harness(road=True)
     for k in range(3):
@@ -158,6 +161,7 @@ def test_waits_end_after_the_timeout() -> None:
     assert len(h.out) == 3
     assert all(list(row[ROAD]) == [0.0] * 4 for row in h.rows())
     assert h.log.count("warning", "no road_input") == 2
+    assert (h.pairing.waits, h.pairing.timeouts) == (3, 3)
 
 
 def test_reset_starts_a_new_run_at_the_next_stamp() -> None:

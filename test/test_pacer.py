@@ -22,17 +22,23 @@ START = 1_000 * 1_000_000_000
 
 
 class Harness:
-    def __init__(self, *, sim_time_stamps: bool = False, diverge_at: float = math.inf
-                 ) -> None:
+    def __init__(self, *, sim_time_stamps: bool = False, diverge_at: float = math.inf,
+                 restart_clock: bool = False) -> None:
         self.now = START
         self.diverge_at = diverge_at
         self.log = FakeLog()
         self.out: list[SimOutput] = []
         self.steppers: list[FakeStepper] = []
-        self.run = RealtimeRun(self._start, self.out.append, now_ns=lambda: self.now,
+        self.locked_at_emit: list[bool] = []
+        self.run = RealtimeRun(self._start, self._emit, now_ns=lambda: self.now,
                                period_ns=PERIOD, log=self.log,
-                               sim_time_stamps=sim_time_stamps, max_catch_up=100)
+                               sim_time_stamps=sim_time_stamps, restart_clock=restart_clock,
+                               max_catch_up=100)
         self.run.reset(12.0)
+
+    def _emit(self, out: SimOutput) -> None:
+        self.locked_at_emit.append(self.run.lock.locked())
+        self.out.append(out)
 
     def _start(self, speed: float) -> Stepper:
         stepper = FakeStepper(speed, self.diverge_at)
@@ -69,6 +75,35 @@ def test_sim_time_stamps_start_at_zero() -> None:
     h.tick_at(START + PERIOD)
     h.tick_at(START + 2 * PERIOD)
     assert h.stamps == [PERIOD, 2 * PERIOD]
+
+
+def test_sim_time_continues_across_resets() -> None:
+    """/clock never goes backwards: a reset's run starts where the last one ended."""
+    h = Harness(sim_time_stamps=True)
+    h.tick_at(START + 3 * PERIOD)
+    h.now = START + 3 * PERIOD + 4 * MS
+    h.run.reset(8.0)  # the new run: state time 0 at simulation time 30 ms
+    assert h.run.sim_time_ns == 3 * PERIOD
+    h.tick_at(START + 4 * PERIOD + 4 * MS)
+    h.run.reset(8.0)  # a reset right after one tick, and one before any
+    h.run.reset(8.0)
+    h.tick_at(START + 5 * PERIOD + 4 * MS)
+    assert h.stamps == [3 * PERIOD, 4 * PERIOD, 5 * PERIOD]
+    assert h.steppers[-1].calls[-1][0] == pytest.approx(0.01)  # the run's own time
+    # with restart_clock every reset starts at 0 again
+    h = Harness(sim_time_stamps=True, restart_clock=True)
+    h.tick_at(START + 3 * PERIOD)
+    h.run.reset(8.0)
+    h.tick_at(START + 4 * PERIOD)
+    assert h.stamps == [3 * PERIOD, PERIOD]
+
+
+def test_emit_runs_outside_the_lock() -> None:
+    """The publishing (emit) does not hold the lock that inputs and resets take."""
+    h = Harness()
+    h.tick_at(START + PERIOD)
+    h.tick_at(START + 2 * PERIOD)
+    assert h.locked_at_emit == [False, False]
 
 
 def test_clock_jumps() -> None:

@@ -39,7 +39,7 @@ from vehicle_roll_sim.errors import CarsimError, VrsError, VrsInputError
 from vehicle_roll_sim.physics.engine import simulate
 from vehicle_roll_sim.physics.params import PARAMETER_NAMES, VehicleParameters
 from vehicle_roll_sim.series import InputSeries
-from vehicle_roll_sim.tyre_file import tables_from_mapping
+from vehicle_roll_sim.tyre_file import suspension_from_mapping, tables_from_mapping
 from vehicle_roll_sim.vehicle_file import load_vehicle_file, write_vehicle_file
 
 G = 9.80665  # m/s^2 per g
@@ -382,6 +382,9 @@ def _par_vehicle(benchmark_metadata: Mapping[str, Any], source: str) -> VehicleP
             tyre_tables=(tables_from_mapping(benchmark_metadata["tyre_tables"],
                                              source="the run's .par")
                          if benchmark_metadata.get("tyre_tables") else None),
+            suspension_tables=(suspension_from_mapping(benchmark_metadata["suspension_tables"],
+                                                       source="the run's .par")
+                               if benchmark_metadata.get("suspension_tables") else None),
         )
         try:
             return load_vehicle_file(path)

@@ -25,9 +25,10 @@ import yaml
 
 from vehicle_roll_sim.errors import ParameterError
 from vehicle_roll_sim.physics.params import PARAMETER_SPECS, VehicleParameters, check_names
+from vehicle_roll_sim.physics.suspension_table import SuspensionTables
 from vehicle_roll_sim.physics.tyre_table import TyreTables
 from vehicle_roll_sim.text_file import write_text_file
-from vehicle_roll_sim.tyre_file import TYRE_TABLE_KEY, read_tyre_file, write_tyre_file
+from vehicle_roll_sim.tyre_file import TYRE_TABLE_KEY, read_table_file, write_tyre_file
 
 #: Key of the parameter files this package writes: sim_node in any namespace (rcl's
 #: wildcard syntax), so ``--params-file`` also applies to /sim0/sim_node and the like.
@@ -71,6 +72,7 @@ def write_vehicle_file(
     settings: Mapping[str, str | float | int | bool] | None = None,
     header: str | None = None,
     tyre_tables: TyreTables | None = None,
+    suspension_tables: SuspensionTables | None = None,
 ) -> Path:
     """Write a ROS 2 parameter file ``{node_name: {ros__parameters: {...}}}``.
 
@@ -80,12 +82,13 @@ def write_vehicle_file(
     the rule of every reduction is listed in the header. ``settings`` (node settings such
     as ``model``) are written before the parameters. With ``known`` (the parameter names
     the model accepts), other parameters are written as comments only. With
-    ``tyre_tables``, the tables go to ``<stem>_tyres.yaml`` beside the file, which the file
-    names as ``tyre_table_file``.
+    ``tyre_tables`` and/or ``suspension_tables``, the tables go to ``<stem>_tyres.yaml``
+    beside the file, which the file names as ``tyre_table_file``.
     """
     path = Path(path)
-    if tyre_tables is not None:
-        tyre_path = write_tyre_file(path.with_name(f"{path.stem}_tyres.yaml"), tyre_tables)
+    if tyre_tables is not None or suspension_tables is not None:
+        tyre_path = write_tyre_file(path.with_name(f"{path.stem}_tyres.yaml"), tyre_tables,
+                                    suspension_tables)
         settings = {**(settings or {}), TYRE_TABLE_KEY: tyre_path.name}
     if not node_name or any(c.isspace() for c in node_name):
         raise ParameterError(f"node name {node_name!r} is not valid")
@@ -255,8 +258,11 @@ def load_vehicle_file(
         params = (base or VehicleParameters()).replace(**values)
     except ParameterError as err:
         raise ParameterError(f"vehicle file {path}: {err}") from err
-    tyres = tyre_table_reference(path)
-    return params if tyres is None else params.with_tyre_tables(read_tyre_file(tyres))
+    tables = tyre_table_reference(path)
+    if tables is None:
+        return params
+    tyres, suspension = read_table_file(tables)
+    return params.with_tyre_tables(tyres).with_suspension_tables(suspension)
 
 
 def tyre_table_reference(path: Path | str) -> Path | None:

@@ -11,6 +11,7 @@ from vehicle_roll_sim.paths import shared_carsim_dir
 from vehicle_roll_sim.physics.engine import simulate, simulate_batch
 from vehicle_roll_sim.physics.params import VehicleParameters
 from vehicle_roll_sim.physics.scenarios import make_scenario
+from vehicle_roll_sim.physics.suspension_table import SuspensionTables
 from vehicle_roll_sim.physics.tyre import tyre_coefficients, tyre_forces
 from vehicle_roll_sim.physics.tyre_table import TyreCarpet, TyreTables
 from vehicle_roll_sim.series import InputSeries
@@ -63,12 +64,25 @@ def bench_tyre_tables() -> tuple[TyreTables, str]:
     return TyreTables((lateral,) * 4, (longitudinal,) * 4), "tabulated Magic Formula"
 
 
+def bench_suspension_tables() -> SuspensionTables | None:
+    """The C-Class's suspension tables (FD per corner, the rear FS_COMP/FS_EXT, the stops, the
+    rear MX_AUX) when ../shared/carsim is there, else None."""
+    shared = shared_carsim_dir()
+    par = None if shared is None else next(
+        (shared / "export_csv_dlc120_cclass").glob("*_echo.par"), None)
+    return None if par is None else read_vehicle_parameters(par, extended=True).suspension_tables
+
+
 def bench_table_tyre(*, repeats: int = 20) -> dict[str, float | str]:
-    """The 14-DOF with table tyres against the Magic Formula kernel, timed in turns (so both
-    see the same machine load): ``rtf_14dof_table / rtf_14dof_mf`` is the cost ratio."""
+    """The 14-DOF with the C-Class's tables (table tyres and suspension tables) against the
+    Magic Formula kernel with linear suspension, timed in turns (so both see the same machine
+    load): ``rtf_14dof_table / rtf_14dof_mf`` is the cost ratio."""
     params = VehicleParameters()
     tables, source = bench_tyre_tables()
-    table_params = params.with_tyre_tables(tables)
+    suspension = bench_suspension_tables()
+    table_params = params.with_tyre_tables(tables).with_suspension_tables(suspension)
+    if suspension is not None:
+        source += " + suspension tables (FD, FS_COMP/FS_EXT, stops, MX_AUX)"
     inputs = bench_inputs(params)
 
     def magic() -> None:
@@ -106,7 +120,8 @@ def bench_batch(*, n_sets: int = 120, repeats: int = 5) -> dict[str, float]:
 
     wall = best_of(repeats, once)
     tables, _ = bench_tyre_tables()
-    table_sets = [p.with_tyre_tables(tables) for p in sets]
+    suspension = bench_suspension_tables()
+    table_sets = [p.with_tyre_tables(tables).with_suspension_tables(suspension) for p in sets]
     simulate_batch(table_sets[:4], inputs)  # warm-up
 
     def once_table() -> None:

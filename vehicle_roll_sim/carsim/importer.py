@@ -45,7 +45,7 @@ from vehicle_roll_sim.carsim.units import (
 )
 from vehicle_roll_sim.errors import CarsimError, ScenarioError
 from vehicle_roll_sim.series import InputSeries, RollSeries
-from vehicle_roll_sim.tyre_file import tables_to_mapping
+from vehicle_roll_sim.tyre_file import suspension_to_mapping, tables_to_mapping
 
 # CarSim's default output units (as its .vs files show them), used for a CSV without a
 # .vs. Zgnd_* are in m, not mm, in every CarSim export seen; AAx is in rad/s2.
@@ -299,6 +299,8 @@ def import_carsim(
         metadata["vehicle_parameter_provenance"] = vehicle.provenance
         if vehicle.tyre_tables is not None:
             metadata["tyre_tables"] = tables_to_mapping(vehicle.tyre_tables)
+        if vehicle.suspension_tables is not None:
+            metadata["suspension_tables"] = suspension_to_mapping(vehicle.suspension_tables)
     provenance["import_seconds"] = round(_time.perf_counter() - started, 4)
     metadata["provenance"] = provenance
     return Benchmark(benchmark.inputs, benchmark.reference, metadata)

@@ -50,10 +50,12 @@ from vehicle_roll_sim.carsim.reduction_suspension import (
     roll_damping,
     spring,
 )
+from vehicle_roll_sim.carsim.reduction_tables import suspension_tables
 from vehicle_roll_sim.carsim.reduction_tyres import tyre_tables
 from vehicle_roll_sim.carsim.units import ANGLE, LENGTH, Dimension
 from vehicle_roll_sim.errors import CarsimError
 from vehicle_roll_sim.physics.params import VehicleParameters
+from vehicle_roll_sim.physics.suspension_table import SuspensionTables
 from vehicle_roll_sim.physics.tyre_table import TyreTables
 
 _STEERING_ANGLE_SLOPE = functools.partial(
@@ -88,6 +90,7 @@ class CarsimVehicle:
     title: str | None = None
     vehicle: str | None = None
     tyre_tables: TyreTables | None = None
+    suspension_tables: SuspensionTables | None = None
 
 
 def vehicle_parameters(par: ParFile, *, extended: bool = False) -> CarsimVehicle:
@@ -123,16 +126,18 @@ def vehicle_parameters(par: ParFile, *, extended: bool = False) -> CarsimVehicle
         attempt(_roll_centre, reduction, axle_name, axle)
     calculated_roll_stiffness(reduction)
     tyres = None
+    suspension = None
     if extended:
         _inertias_about_the_model_axes(reduction)
         suspension_kinematics(reduction)
         tyres = tyre_tables(par)
+        suspension = suspension_tables(reduction)
     tables = None
     if tyres is not None:
         tables, records, rule = tyres
         reduction.provenance["tyre_model"] = provenance(1.0, records, rule, "", par.path)
     return CarsimVehicle(reduction.params, reduction.provenance, par.path, par.title, par.vehicle,
-                         tables)
+                         tables, suspension)
 
 
 def _inertias_about_the_model_axes(r: Reduction) -> None:
@@ -173,7 +178,7 @@ def read_vehicle_parameters(path: Path | str, *, extended: bool = False) -> Cars
         if name is not None:
             vehicle = CarsimVehicle(
                 vehicle.parameters, vehicle.provenance, vehicle.source, vehicle.title, name,
-                vehicle.tyre_tables,
+                vehicle.tyre_tables, vehicle.suspension_tables,
             )
     return vehicle
 

@@ -21,7 +21,7 @@ from vehicle_roll_sim.cli.options import CARSIM_RUN_HELP, add_command, add_json_
 from vehicle_roll_sim.errors import BagError
 from vehicle_roll_sim.physics.params import PARAMETER_NAMES
 from vehicle_roll_sim.physics.tyre_table import TyreTables
-from vehicle_roll_sim.tyre_file import tables_from_mapping
+from vehicle_roll_sim.tyre_file import suspension_from_mapping, tables_from_mapping
 from vehicle_roll_sim.vehicle_file import write_vehicle_file
 
 VEHICLE_FILE_NAME = "vehicle.yaml"
@@ -87,6 +87,9 @@ def run(args: argparse.Namespace) -> int:
             title=title or None,
             known=PARAMETER_NAMES,  # other names go to vehicle.yaml as comments
             tyre_tables=_tyre_tables(benchmark.metadata, bag),
+            suspension_tables=(suspension_from_mapping(benchmark.metadata["suspension_tables"],
+                                                       source=f"{bag} metadata")
+                               if benchmark.metadata.get("suspension_tables") else None),
         )
     inputs = benchmark.inputs
     summary: dict[str, Any] = {

@@ -1,12 +1,19 @@
 """Recording topics to a rosbag2 directory with MCAP storage (``ros2 bag record`` is not
 available from the PyPI wheels): ``vrs record`` and the ``recorder_node`` executable.
 
-Each topic is subscribed with ``raw=True`` (the CDR bytes as they came over DDS, reliable,
-keep last 1000) and written unchanged with rosbags' rosbag2 writer; the connection's
-message definition comes from :func:`vehicle_roll_sim.msg_types.make_typestore` (our types plus
-rosbags' built-in ROS 2 types such as ``sensor_msgs/msg/Imu``). The log time of a message
-is its reception time on the node's clock. The result reads back with rosbags, the mcap
-library and ``ros2 bag play``.
+Each topic is subscribed with ``raw=True`` (the CDR bytes as they came over DDS, keep last
+1000) once it has a publisher, as ``ros2 bag record`` does: the subscription's QoS
+follows the publishers' (reliable unless one is best effort, transient local when all
+are, so a latched sample is recorded too), and every publisher's offered QoS goes into
+the topic's ``offered_qos_profiles`` in metadata.yaml and the MCAP channel, so that
+``ros2 bag play`` offers the same QoS again (a transient-local topic stays transient
+local). The topics are looked at every 0.1 s until each has a publisher; one that never
+gets one is still listed in the bag, without QoS. The messages are written unchanged with
+rosbags' rosbag2 writer; the connection's message definition comes from
+:func:`vehicle_roll_sim.msg_types.make_typestore` (our types plus rosbags' built-in ROS 2
+types such as ``sensor_msgs/msg/Imu``). The log time of a message is its reception time
+on the node's clock. The result reads back with rosbags, the mcap library and
+``ros2 bag play``.
 
 Stopping: SIGINT or SIGTERM stops taking new work, then takes what has already arrived
 (until nothing more comes for 0.3 s, at most 3 s), closes the bag (metadata.yaml and the
@@ -30,7 +37,7 @@ from typing import Any
 
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
 from vehicle_roll_sim.errors import BagError
@@ -41,15 +48,61 @@ from vehicle_roll_sim.nodes.spin import ros_session, run_node
 from vehicle_roll_sim.rosbag_io import BAG_VERSION
 
 NODE_NAME = "recorder_node"
-RECORD_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
-                        reliability=ReliabilityPolicy.RELIABLE)
+RECORD_DEPTH = 1000
 DRAIN_QUIET_S = 0.3
 DRAIN_MAX_S = 3.0
+POLL_S = 0.1  # how often topics without a publisher are looked at
+
 
 def message_class(type_name: str) -> Any:
     """``pkg/msg/Name`` -> the Python message class."""
     package, kind, name = type_name.split("/")
     return getattr(importlib.import_module(f"{package}.{kind}"), name)
+
+
+def subscription_qos(offered: Sequence[QoSProfile]) -> QoSProfile:
+    """The QoS that receives from every one of the ``offered`` publisher QoS (ros2 bag
+    record's rule): reliable unless one is best effort, transient local when all are."""
+    reliable = all(q.reliability == ReliabilityPolicy.RELIABLE for q in offered)
+    latched = bool(offered) and all(
+        q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offered)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=RECORD_DEPTH,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=(DurabilityPolicy.TRANSIENT_LOCAL if latched
+                    else DurabilityPolicy.VOLATILE))
+
+
+def bag_qos(profile: QoSProfile) -> Any:
+    """rclpy's QoSProfile (as the graph reports a publisher's) -> rosbags' Qos, which the
+    writer puts into ``offered_qos_profiles`` (enum values as rmw's, durations as
+    sec/nsec: what ros2 bag record writes)."""
+    from rosbags.interfaces import (
+        Qos,
+        QosDurability,
+        QosHistory,
+        QosLiveliness,
+        QosReliability,
+        QosTime,
+    )
+
+    def duration(value: Any) -> QosTime:
+        sec, nsec = divmod(int(value.nanoseconds), 1_000_000_000)
+        return QosTime(sec, nsec)
+
+    def enum(kind: Any, value: Any) -> Any:
+        try:
+            return kind(int(value))
+        except ValueError:
+            return kind.UNKNOWN
+
+    return Qos(history=enum(QosHistory, profile.history), depth=int(profile.depth),
+               reliability=enum(QosReliability, profile.reliability),
+               durability=enum(QosDurability, profile.durability),
+               deadline=duration(profile.deadline), lifespan=duration(profile.lifespan),
+               liveliness=enum(QosLiveliness, profile.liveliness),
+               liveliness_lease_duration=duration(profile.liveliness_lease_duration),
+               avoid_ros_namespace_conventions=bool(profile.avoid_ros_namespace_conventions))
 
 
 class RecorderNode(Node):
@@ -72,34 +125,51 @@ class RecorderNode(Node):
         if path.exists():
             raise BagError(f"{path}: exists already; choose a new directory")
         names = [str(t) for t in self.get_parameter("topics").value] or list(DEFAULT_TOPICS)
-        store = make_typestore()
+        self._store = make_typestore()
         types = self._resolve_types(names, float(self.get_parameter("type_timeout").value))
+        for name in names:
+            if types[name] not in self._store.types:
+                raise BagError(f"topic {name}: type {types[name]} is not known to rosbags' "
+                               "type store; cannot write its definition")
         from rosbags.rosbag2 import StoragePlugin, Writer
 
         self.path = path
-        self.counts: dict[str, int] = {}
         self._lock = threading.Lock()
         self._writer = Writer(path, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
         self._writer.open()
         self._closed = False
         self.last_message = time.monotonic()
         self._connections: dict[str, Any] = {}
-        self._topic_of: dict[str, str] = {}
-        for name in names:
-            type_name = types[name]
-            if type_name not in store.types:
-                self._writer.close()
-                raise BagError(f"topic {name}: type {type_name} is not known to rosbags' "
-                               "type store; cannot write its definition")
-            sub = self.create_subscription(message_class(type_name), name,
-                                           self._make_callback(name), RECORD_QOS, raw=True)
-            connection = self._writer.add_connection(sub.topic_name, type_name,
-                                                     typestore=store)
-            self._connections[name] = connection
-            self.counts[sub.topic_name] = 0
-            self._topic_of[name] = sub.topic_name
+        self._types = types
+        self._topic_of = {name: self.resolve_topic_name(name) for name in names}
+        self.counts: dict[str, int] = {self._topic_of[name]: 0 for name in names}
+        self._waiting = list(names)  # not subscribed yet: no publisher seen
+        self._poll = None
+        self._subscribe_published()
+        if self._waiting:
+            self._poll = self.create_timer(POLL_S, self._subscribe_published)
         self.get_logger().info(f"recording {len(names)} topics to {path}: "
                                + ", ".join(self._topic_of[n] for n in names))
+
+    def _subscribe_published(self) -> None:
+        """Subscribe every waiting topic that has publishers now, with their QoS."""
+        for name in list(self._waiting):
+            topic = self._topic_of[name]
+            offered = [info.qos_profile for info in self.get_publishers_info_by_topic(topic)]
+            if not offered:
+                continue
+            self._waiting.remove(name)
+            with self._lock:
+                if self._closed:
+                    return
+                self._connections[name] = self._writer.add_connection(
+                    topic, self._types[name], typestore=self._store,
+                    offered_qos_profiles=[bag_qos(q) for q in offered])
+            self.create_subscription(message_class(self._types[name]), name,
+                                     self._make_callback(name), subscription_qos(offered),
+                                     raw=True)
+        if not self._waiting and self._poll is not None:
+            self._poll.cancel()
 
     def _resolve_types(self, names: list[str], timeout: float) -> dict[str, str]:
         types: dict[str, str] = {}
@@ -144,6 +214,9 @@ class RecorderNode(Node):
         with self._lock:
             if not self._closed:
                 self._closed = True
+                for name in self._waiting:  # never published: listed, without QoS
+                    self._writer.add_connection(self._topic_of[name], self._types[name],
+                                                typestore=self._store)
                 self._writer.close()
                 self.get_logger().info(f"closed {self.path}: {self.total} messages")
 

@@ -11,6 +11,9 @@ KNOWN_TYPES: dict[str, str] = {
     "roll_state": "vehicle_roll_sim_msgs/msg/RollState",
     "wheel_states": "vehicle_roll_sim_msgs/msg/WheelStates",
     "imu": "sensor_msgs/msg/Imu",
+    "odom": "nav_msgs/msg/Odometry",
+    "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
+    "sim_node/dropped_input_count": "std_msgs/msg/UInt64",
     "benchmark/roll_state": "vehicle_roll_sim_msgs/msg/RollState",
     "tuner/progress": "vehicle_roll_sim_msgs/msg/TunerProgress",
     "/clock": "rosgraph_msgs/msg/Clock",
@@ -19,5 +22,6 @@ KNOWN_TYPES: dict[str, str] = {
 #: What is recorded when no topics are named: every vehicle_roll_sim topic.
 DEFAULT_TOPICS: tuple[str, ...] = (
     "driver_input", "road_input", "arb_command", "roll_state", "wheel_states", "imu",
-    "benchmark/roll_state", "tuner/progress",
+    "odom", "/diagnostics", "sim_node/dropped_input_count", "benchmark/roll_state",
+    "tuner/progress",
 )

@@ -5,25 +5,32 @@ Topics (relative names, so namespaces work):
 * subscribes ``driver_input`` (DriverInput), ``road_input`` (RoadInput), ``arb_command``
   (AntiRollBarCommand): reliable, volatile, keep last 1000;
 * publishes ``roll_state`` (RollState), ``wheel_states`` (WheelStates), ``imu``
-  (sensor_msgs/Imu): reliable, keep last 1000 (a sample the writer refuses because a
-  subscriber is behind is retried, see ``publishing``); ``~/dropped_input_count``
-  (std_msgs/UInt64, transient local, depth 1): how many input messages were dropped
-  because a value was non-finite or out of range (also logged, throttled);
-  ``/clock`` when ``publish_clock`` is true.
+  (sensor_msgs/Imu) and ``odom`` (nav_msgs/Odometry, see ``conversions.Outputs``) with the
+  QoS of ``output_qos``: ``reliable`` (keep last 1000) or ``sensor_data`` (best effort,
+  keep last 5). They are published outside the pacing lock; a sample the writer refuses
+  because a reliable subscriber is behind is retried for a bounded time (2 ms realtime, 1 s
+  lockstep), then dropped for that topic (counted, warned), so a stalled subscriber never
+  stalls the simulation or the input callbacks (see ``publishing``);
+  ``~/dropped_input_count`` (std_msgs/UInt64, transient local, depth 1): how many input
+  messages were dropped because a value was non-finite or out of range (also logged,
+  throttled); ``/diagnostics`` (diagnostic_msgs/DiagnosticArray, once a second on the
+  steady clock, see ``diagnostics``); ``/clock`` when ``publish_clock`` is true.
 * services ``~/reset`` (ResetSimulation), ``~/run_scenario`` (RunScenario).
 
 Parameters: ``model`` ('4dof' | '14dof'), every vehicle parameter (see
 ``vehicle_roll_sim.physics.params.PARAMETER_SPECS``; double, with unit and range), ``dt`` (s,
 0 = the model's default), ``publish_rate`` (Hz, realtime mode), ``mode`` ('realtime' |
-'lockstep'), ``publish_clock``, ``frame_id``, ``initial_speed`` (m/s). ``mode``,
-``publish_rate`` and ``publish_clock`` are read-only (fixed at start). Values are checked
-when set (range, and the combination: a VehicleParameters is built from the candidate
-values); a refused set leaves every parameter as it was. A change of ``model``, ``dt``,
-``initial_speed`` or a vehicle parameter takes effect at the next ``~/reset`` (a reset
-with empty lists applies them); until then the node keeps simulating with the parameters
-in force. ``~/reset`` applies the model, the named parameters and the initial speed
-atomically, resets the state to equilibrium and sets the ROS parameters to the values now
-in force.
+'lockstep'), ``publish_clock``, ``restart_clock``, ``output_qos``, ``frame_id``,
+``odom_frame_id``, ``initial_speed`` (m/s). ``mode``, ``publish_rate``, ``publish_clock``,
+``restart_clock`` and ``output_qos`` are read-only (fixed at start). Values are checked
+in the on-set callback (range, and the combination: a VehicleParameters is built from
+the candidate values); a refused set leaves every parameter as it was. What an accepted
+set changes happens in the post-set callback: a change of ``model``, ``dt``,
+``initial_speed``, ``tyre_table_file`` or a vehicle parameter is logged as applying at
+the next ``~/reset`` (a reset with empty lists applies them); until then the node keeps
+simulating with the parameters in force. ``~/reset`` applies the model, the named
+parameters and the initial speed atomically, resets the state to equilibrium and sets
+the ROS parameters to the values now in force.
 
 Modes:
 
@@ -32,9 +39,12 @@ Modes:
   inputs, held constant, to the time elapsed since the reset in whole periods, and
   publishes the outputs stamped with the time the state belongs to: reset time +
   simulation time on the node's clock, or the simulation time itself when
-  ``publish_clock`` is true (then ``/clock`` carries it, starting at 0 at each reset).
+  ``publish_clock`` is true (then ``/clock`` carries it: 0 at start, and it continues
+  across resets, so it never goes backwards; ``restart_clock`` makes it restart at 0
+  with every reset instead, with a warning for the nodes that use it).
   A pacing thread sleeps to the absolute deadlines; with ``use_sim_time`` (set at start)
-  a ROS timer on the ``/clock`` time ticks instead.
+  a ROS timer on the ``/clock`` time ticks instead, and the node logs a warning while no
+  ``/clock`` advances it.
 * lockstep (:mod:`.lockstep`): the model advances exactly to each input stamp and the
   outputs carry that stamp (deterministic replay); road_input(t) before driver_input(t),
   a controller's arb_command(t) answering roll_state(t) acts one sample later; see that
@@ -53,11 +63,20 @@ import time
 from collections.abc import Callable, Mapping
 from typing import Any
 
+from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.publisher import Publisher
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+    qos_profile_sensor_data,
+)
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu
 from std_msgs.msg import UInt64
@@ -66,6 +85,7 @@ from vehicle_roll_sim.errors import ParameterError, ScenarioError, SimulationDiv
 from vehicle_roll_sim.nodes import conversions as conv
 from vehicle_roll_sim.nodes import parameters as prm
 from vehicle_roll_sim.nodes.codec import clock_message
+from vehicle_roll_sim.nodes.diagnostics import ClockWatch, Diagnostics, SimStats
 from vehicle_roll_sim.nodes.lockstep import LockstepPairing
 from vehicle_roll_sim.nodes.pacer import Pacer, RealtimeRun
 from vehicle_roll_sim.nodes.publishing import publish_reliably
@@ -102,15 +122,26 @@ MAX_INITIAL_SPEED = 100.0
 INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=QUEUE_DEPTH,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
-OUTPUT_QOS = INPUT_QOS
+#: ``output_qos`` -> the QoS of roll_state, wheel_states, imu and odom
+OUTPUT_QOS: dict[str, QoSProfile] = {"reliable": INPUT_QOS,
+                                     "sensor_data": qos_profile_sensor_data}
+#: how long a refused output sample is retried before it is dropped for that topic, s
+OUTPUT_RETRY_S = {"realtime": 0.002, "lockstep": 1.0}
+DIAGNOSTICS_PERIOD_S = 1.0
+#: settings whose change waits for the next ~/reset (besides the vehicle parameters)
+PENDING_SETTINGS = ("model", "dt", "initial_speed", TYRE_TABLE_KEY)
 LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 CLOCK_QOS = QoSProfile(depth=10)
 
 
-def check_settings(model: str, dt: float, initial_speed: float, mode: str) -> str:
+def check_settings(model: str, dt: float, initial_speed: float, mode: str,
+                   output_qos: str = "reliable") -> str:
     """Why these node settings are refused ('' when they are fine)."""
+    if output_qos not in OUTPUT_QOS:
+        return (f"parameter 'output_qos' = {output_qos!r} must be one of: "
+                f"{', '.join(OUTPUT_QOS)}")
     if model not in MODELS:
         return f"parameter 'model' = {model!r} must be one of: {', '.join(MODELS)}"
     if mode not in MODES:
@@ -174,23 +205,33 @@ class SimNode(Node):
         self._mode = str(self.get_parameter("mode").value)
         publish_rate = float(self.get_parameter("publish_rate").value)
         publish_clock = bool(self.get_parameter("publish_clock").value)
+        self._restart_clock = bool(self.get_parameter("restart_clock").value)
+        output_qos = str(self.get_parameter("output_qos").value)
         problem = check_settings(self._model, self._dt_setting, self._initial_speed,
-                                 self._mode)
+                                 self._mode, output_qos)
         if problem:
             raise ParameterError(problem)
         self._tyre_tables = load_tyre_tables(str(self.get_parameter(TYRE_TABLE_KEY).value))
+        self._checked_tables: tuple[str, TyreTables | None] | None = None
         self._params = self._vehicle(self._vehicle_values)
+        self._resetting = False
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.add_post_set_parameters_callback(self._after_set_parameters)
 
-        self._roll_pub = self.create_publisher(RollState, "roll_state", OUTPUT_QOS)
-        self._wheel_pub = self.create_publisher(WheelStates, "wheel_states", OUTPUT_QOS)
-        self._imu_pub = self.create_publisher(Imu, "imu", OUTPUT_QOS)
+        qos = OUTPUT_QOS[output_qos]
+        self._roll_pub = self.create_publisher(RollState, "roll_state", qos)
+        self._wheel_pub = self.create_publisher(WheelStates, "wheel_states", qos)
+        self._imu_pub = self.create_publisher(Imu, "imu", qos)
+        self._odom_pub = self.create_publisher(Odometry, "odom", qos)
         self._dropped_pub = self.create_publisher(UInt64, "~/dropped_input_count",
                                                   LATCHED_QOS)
+        self._diagnostics_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self._clock_pub = (self.create_publisher(ClockMsg, "/clock", CLOCK_QOS)
                            if publish_clock else None)
-        self._outputs = conv.Outputs(str(self.get_parameter("frame_id").value))
-        self.dropped_inputs = 0
+        self._output_wait = OUTPUT_RETRY_S[self._mode]
+        self._outputs = conv.Outputs(str(self.get_parameter("frame_id").value),
+                                     str(self.get_parameter("odom_frame_id").value))
+        self.stats = SimStats(self._mode, self._model)
         self._publish_dropped()
         self._counts: dict[str, tuple[float, int]] = {}
         self.pacer_error: BaseException | None = None
@@ -203,7 +244,7 @@ class SimNode(Node):
             self._realtime = RealtimeRun(
                 self._start_run, self._emit_realtime, now_ns=lambda: clock.now().nanoseconds,
                 period_ns=int(round(1e9 / publish_rate)), log=self.get_logger(),
-                sim_time_stamps=publish_clock)
+                sim_time_stamps=publish_clock, restart_clock=self._restart_clock)
             self._realtime.reset(self._initial_speed)
         else:
             lockstep = self._lockstep = LockstepPairing(
@@ -225,9 +266,19 @@ class SimNode(Node):
         self.create_service(ResetSimulation, "~/reset", self._on_reset)
         self.create_service(RunScenario, "~/run_scenario", self._on_run_scenario)
 
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._diagnostics = Diagnostics(
+            self.stats, name=self.get_fully_qualified_name().lstrip("/"),
+            hardware_id=self.get_fully_qualified_name(), lockstep=self._lockstep_counts)
+        self.create_timer(DIAGNOSTICS_PERIOD_S, self._on_diagnostics, clock=steady)
+        self._clock_watch = (  # realtime on an outside /clock
+            ClockWatch(lambda: self.get_clock().now().nanoseconds, self.stats,
+                       self.get_logger())
+            if self._realtime is not None and self.get_parameter("use_sim_time").value
+            and not publish_clock else None)
         if self._lockstep is not None:
             self.create_timer(DRAIN_PERIOD_S, self._lockstep.drain)
-        elif self.get_parameter("use_sim_time").value and not publish_clock:
+        elif self._clock_watch is not None:
             assert self._realtime is not None
             self.create_timer(1.0 / publish_rate, self._realtime.tick, clock=clock)
         else:
@@ -235,9 +286,17 @@ class SimNode(Node):
             self._pacer = Pacer(self._realtime.tick, self._realtime.next_deadline_ns,
                                 lambda: clock.now().nanoseconds, self._on_pacer_error)
             self._pacer.start()
+        if self._restart_clock and publish_clock and self._realtime is not None:
+            self.get_logger().warning(
+                "restart_clock: /clock restarts at 0 with every ~/reset; nodes with "
+                "use_sim_time see their time jump backwards (timers, TF buffers)")
+        elif self._restart_clock:
+            self.get_logger().info("restart_clock has no effect without publish_clock in "
+                                   "realtime mode")
         self.get_logger().info(
             f"sim_node ready: model {self._model}, mode {self._mode}, dt {self._dt:g} s"
-            + (f", {publish_rate:g} Hz" if self._mode == "realtime" else ""))
+            + (f", {publish_rate:g} Hz" if self._mode == "realtime" else "")
+            + f", output QoS {output_qos}")
 
     def _declare_parameters(self) -> None:
         self.declare_parameter("model", "14dof", prm.string_descriptor(
@@ -253,10 +312,19 @@ class SimNode(Node):
             "realtime (timer-paced, zero-order hold of the latest inputs) or lockstep "
             "(advance to each input stamp)", choices=MODES, read_only=True))
         self.declare_parameter("publish_clock", False, prm.bool_descriptor(
-            "publish /clock with the simulation time (realtime) or the processed input "
-            "stamp (lockstep)", read_only=True))
+            "publish /clock with the simulation time (realtime; it continues across "
+            "resets) or the processed input stamp (lockstep)", read_only=True))
+        self.declare_parameter("restart_clock", False, prm.bool_descriptor(
+            "realtime with publish_clock: restart /clock at 0 with every ~/reset (time "
+            "goes backwards for use_sim_time nodes); false: it continues", read_only=True))
+        self.declare_parameter("output_qos", "reliable", prm.string_descriptor(
+            "QoS of roll_state, wheel_states, imu and odom: reliable (keep last 1000) or "
+            "sensor_data (best effort, keep last 5)", choices=tuple(OUTPUT_QOS),
+            read_only=True))
         self.declare_parameter("frame_id", "base_link", prm.string_descriptor(
-            "frame_id of the published headers"))
+            "frame_id of the published headers (odom's child_frame_id)"))
+        self.declare_parameter("odom_frame_id", "odom", prm.string_descriptor(
+            "frame_id of odom's header: the ground-fixed frame a run starts in"))
         self.declare_parameter(TYRE_TABLE_KEY, "", prm.string_descriptor(
             "table tyre file (vrs import-carsim --extended-physics writes one beside "
             "vehicle.yaml); absolute, or relative to the working directory; empty: the "
@@ -279,6 +347,7 @@ class SimNode(Node):
         return prm.check_vehicle(values).with_tyre_tables(self._tyre_tables)
 
     def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+        """Validation only (the on-set callback): accept or refuse the whole set."""
         changes = prm.values_of(parameters)
         vehicle = dict(self._vehicle_values)
         vehicle.update({k: v for k, v in changes.items() if k in PARAMETER_SPECS})
@@ -291,15 +360,35 @@ class SimNode(Node):
         tables = self._tyre_tables
         try:
             if TYRE_TABLE_KEY in changes:
-                tables = load_tyre_tables(str(changes[TYRE_TABLE_KEY]))
+                path = str(changes[TYRE_TABLE_KEY])
+                tables = load_tyre_tables(path)
+                self._checked_tables = (path, tables)  # read once: the post-set takes it
             prm.check_vehicle(vehicle).with_tyre_tables(tables)
         except ParameterError as err:
             return prm.refuse(str(err))
-        self._vehicle_values = vehicle
-        self._tyre_tables = tables  # in force from the next ~/reset
+        return prm.accept()
+
+    def _after_set_parameters(self, parameters: list[Parameter]) -> None:
+        """What an accepted set changes (the post-set callback)."""
+        changes = prm.values_of(parameters)
+        self._vehicle_values.update(
+            {k: float(v) for k, v in changes.items() if k in PARAMETER_SPECS})
+        if TYRE_TABLE_KEY in changes:
+            path = str(changes[TYRE_TABLE_KEY])
+            checked = self._checked_tables
+            self._tyre_tables = (checked[1] if checked is not None and checked[0] == path
+                                 else load_tyre_tables(path))  # in force from the next reset
+            self._checked_tables = None
         if "frame_id" in changes:
             self._outputs.set_frame_id(str(changes["frame_id"]))
-        return prm.accept()
+        if "odom_frame_id" in changes:
+            self._outputs.set_odom_frame_id(str(changes["odom_frame_id"]))
+        pending = [f"{name} = {value}" for name, value in changes.items()
+                   if name in PARAMETER_SPECS or name in PENDING_SETTINGS]
+        if pending and not self._resetting:
+            self.get_logger().info(
+                f"{', '.join(pending)}: applies at the next ~/reset (the running "
+                "simulation keeps the values in force until then)")
 
     # ----------------------------------------------------------------------- inputs
     def _on_input(self, channel: conv.Input, add: Callable[[int, Values], None] | None,
@@ -314,15 +403,19 @@ class SimNode(Node):
         elif self._realtime is not None:
             self._realtime.set_inputs(channel.slot, values)
 
+    @property
+    def dropped_inputs(self) -> int:
+        return self.stats.dropped_inputs
+
     def _drop(self, what: str, problem: str) -> None:
-        self.dropped_inputs += 1
+        self.stats.dropped_inputs += 1
         self._publish_dropped()
         self.get_logger().warning(
             f"dropped {what}: {problem} ({self.dropped_inputs} dropped so far)",
             throttle_duration_sec=1.0)
 
     def _publish_dropped(self) -> None:
-        self._dropped_pub.publish(UInt64(data=self.dropped_inputs))
+        self._send(self._dropped_pub, UInt64(data=self.dropped_inputs))
 
     def _publisher_count(self, topic: str) -> int:
         now = time.monotonic()
@@ -337,25 +430,44 @@ class SimNode(Node):
     def _emit_lockstep(self, out: SimOutput) -> None:
         self._publish(out)
         if self._clock_pub is not None:
-            self._clock_pub.publish(clock_message(out.stamp_ns))
+            self._send(self._clock_pub, clock_message(out.stamp_ns))
 
     def _emit_realtime(self, out: SimOutput) -> None:
         if self._clock_pub is not None:  # the stamp is the simulation time
-            self._clock_pub.publish(clock_message(out.stamp_ns))
+            self._send(self._clock_pub, clock_message(out.stamp_ns))
         self._publish(out)
+
+    def _send(self, publisher: Publisher, msg: Any) -> None:
+        """Publish with the bounded retry; a sample given up is counted."""
+        if not publish_reliably(self, publisher, msg, self._stopping.is_set,
+                                max_wait=self._output_wait) and not self._stopping.is_set():
+            self.stats.dropped_outputs += 1
 
     def _publish(self, out: SimOutput) -> None:
         """Publish the outputs; a topic without subscribers is skipped (the count is DDS's
         matched count, so a late subscriber gets every message from its match on)."""
         stamp, ch, outputs = out.stamp_ns, out.channels, self._outputs
-        stopping = self._stopping.is_set
         if self._roll_pub.get_subscription_count() > 0:
-            publish_reliably(self, self._roll_pub, outputs.roll_state(stamp, ch), stopping)
+            self._send(self._roll_pub, outputs.roll_state(stamp, ch))
         if self._wheel_pub.get_subscription_count() > 0:
-            publish_reliably(self, self._wheel_pub, outputs.wheel_states(stamp, ch), stopping)
+            self._send(self._wheel_pub, outputs.wheel_states(stamp, ch))
         if self._imu_pub.get_subscription_count() > 0:
-            publish_reliably(self, self._imu_pub,
-                             outputs.imu(stamp, ch, out.pitch_rate, out.accel_x), stopping)
+            self._send(self._imu_pub, outputs.imu(stamp, ch, out.pitch_rate, out.accel_x))
+        if self._odom_pub.get_subscription_count() > 0:
+            self._send(self._odom_pub,
+                       outputs.odometry(stamp, ch, out.pitch_rate, out.heave_rate))
+        self.stats.sample(stamp)
+
+    # -------------------------------------------------------------------- diagnostics
+    def _lockstep_counts(self) -> tuple[int, int]:
+        lockstep = self._lockstep
+        return (lockstep.waits, lockstep.timeouts) if lockstep is not None else (0, 0)
+
+    def _on_diagnostics(self) -> None:
+        if self._clock_watch is not None:
+            self._clock_watch.check()
+        self._send(self._diagnostics_pub,
+                   self._diagnostics.array(self.get_clock().now().to_msg()))
 
     # ------------------------------------------------------------------ realtime pacer
     def _on_pacer_error(self, err: BaseException) -> None:
@@ -402,7 +514,11 @@ class SimNode(Node):
         if speed != float(self.get_parameter("initial_speed").value):
             updates.append(Parameter("initial_speed", Parameter.Type.DOUBLE, speed))
         if updates:
-            result = self.set_parameters_atomically(updates)
+            self._resetting = True  # the post-set callback: nothing pending after this
+            try:
+                result = self.set_parameters_atomically(updates)
+            finally:
+                self._resetting = False
             if not result.successful:
                 response.success = False
                 response.message = f"reset refused: {result.reason}"
@@ -416,9 +532,15 @@ class SimNode(Node):
             self._lockstep.reset()
         if self._realtime is not None:
             self._realtime.reset(self._initial_speed)
+            if self._restart_clock and self._clock_pub is not None:
+                self.get_logger().warning(
+                    "~/reset: /clock restarts at 0 (restart_clock); nodes with use_sim_time "
+                    "see their time go backwards")
         response.success = True
         response.message = (f"reset: model {self._model}, dt {self._dt:g} s, initial speed "
                             f"{speed:g} m/s")
+        self.stats.model = self._model
+        self.stats.reset(response.message.removeprefix("reset: "))
         self._effective(response)
         return response
 

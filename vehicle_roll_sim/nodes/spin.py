@@ -13,7 +13,7 @@ from collections.abc import Callable, Iterator
 from typing import Any, TypeVar
 
 import rclpy
-from rclpy.exceptions import ParameterException
+from rclpy.exceptions import InvalidParameterTypeException, ParameterException
 from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.logging import get_logger
 from rclpy.node import Node
@@ -56,6 +56,15 @@ def spin_executor(executor: Executor) -> None:
         executor.spin()
 
 
+def _hint(err: BaseException) -> str:
+    """What to write instead, for an integer given to a double parameter."""
+    if isinstance(err, InvalidParameterTypeException) and "'INTEGER'" in str(err) \
+            and "'DOUBLE'" in str(err):
+        return (" (write it with a decimal point, e.g. 1.0; in a launch file, "
+                "ParameterValue(LaunchConfiguration(...), value_type=float))")
+    return ""
+
+
 def run_node(name: str, make_node: Callable[[], NodeT], *, args: list[str] | None = None,
              run: Callable[[NodeT], int] = spin, synchronous_publishing: bool = False,
              **init_options: Any) -> None:
@@ -76,7 +85,7 @@ def run_node(name: str, make_node: Callable[[], NodeT], *, args: list[str] | Non
             finally:
                 node.destroy_node()
         except (VrsInputError, ParameterException) as err:  # logged while rclpy is up
-            get_logger(name).error(str(err))
+            get_logger(name).error(str(err) + _hint(err))
             code = EXIT_BAD_INPUT
         except VrsError as err:
             get_logger(name).error(str(err))

@@ -145,8 +145,8 @@ from vehicle_roll_sim.physics.layout import (
     YAW_RATE,
 )
 from vehicle_roll_sim.physics.params import AIR_DENSITY, GRAVITY, VehicleParameters
-from vehicle_roll_sim.physics.tyre import N_TYRE_COEFFICIENTS, tyre_coefficients, tyre_forces
 from vehicle_roll_sim.physics.suspension_table import aux_roll, corner_force
+from vehicle_roll_sim.physics.tyre import N_TYRE_COEFFICIENTS, tyre_coefficients, tyre_forces
 from vehicle_roll_sim.physics.tyre_table import table_tyre_forces
 
 

@@ -121,9 +121,9 @@ def stop_gap(curve: Curve, *, jounce: bool) -> float:
         x, y = -x[::-1], -y[::-1]
     what = "jounce" if jounce else "rebound"
     if y[-1] <= 0.0 or y[-1] < y[-2]:
+        end = "> 0 at the last" if jounce else "< 0 at the first"
         raise ParameterError(f"suspension table {what} stop: its force must grow beyond the "
-                             f"stop's contact ({'> 0 at the last' if jounce else '< 0 at the first'}"
-                             " point, steepening outward)")
+                             f"stop's contact ({end} point, steepening outward)")
     idle = np.flatnonzero(y <= 0.0)
     if idle.size == 0:  # no point without force: the first segment runs to zero force
         slope = (y[1] - y[0]) / (x[1] - x[0])
