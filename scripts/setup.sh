@@ -3,11 +3,12 @@
 #
 #   tools  cmake, a C and C++ compiler, make and python3.11 (apt-get installs what is
 #          missing when running as root; otherwise one line names what to install)
-#   venv   .venv with the pinned requirements*.txt (constraints: requirements-lock.txt),
-#          then the ROS wheels' exported CMake files are pointed at this machine's Python
-#          and NumPy headers (scripts/fix_wheel_cmake.py)
+#   venv   .venv with the pinned requirements.txt, requirements-dev.txt and
+#          requirements-bench.txt (constraints: requirements-lock.txt), then the ROS wheels'
+#          exported CMake files are pointed at this machine's Python and NumPy headers
+#          (scripts/fix_wheel_cmake.py)
 #   build  colcon build --base-paths . msg_defs --symlink-install into install/
-#   compile  the numba kernels into their cache (vehicle_roll_sim/**/__pycache__)
+#   (all)  then the numba kernels are compiled into their cache (vehicle_roll_sim/**/__pycache__)
 #
 # --distro jazzy does the same for ROS 2 Jazzy in its own directories: .venv-jazzy from
 # requirements-jazzy.txt (the ros-jazzy-* wheels) plus requirements.txt without its ros-*
@@ -16,8 +17,9 @@
 # default, --distro kilted, is .venv, requirements-lock.txt, build/, install/ and log/.
 #
 # venv and build keep a stamp holding the hash of their inputs and are skipped when nothing
-# changed. A failed step prints ONE line `make setup: failed: WHAT (see LOG)` and exits 1;
-# its stamp is removed first, so the next run does the step again.
+# changed. A failed step prints ONE line `make setup: failed: WHAT (see LOG)` (Jazzy:
+# `make setup (jazzy): failed: ...`) and exits 1; its stamp is removed first, so the next
+# run does the step again.
 #
 # Usage: scripts/setup.sh [--distro kilted|jazzy] [all|tools|venv|build|check|lock]
 #   check  exit 0 when the venv and the build are up to date, 1 otherwise; changes nothing

@@ -111,10 +111,10 @@ def _camber_stiffness(r: Reduction) -> None:
         else:
             assert coefficient is not None
             # a constant coefficient: N/deg, taken at the static load
-            static = r.reducer.scalar("FZ_STATIC", index, FORCE, calc=True)
+            static_load = r.reducer.scalar("FZ_STATIC", index, FORCE, calc=True)
             per_deg = r.reducer.scalar("KGAMMA_COEFFICIENT", index, (1, 1, -2, -1))
-            per_load = per_deg.value / static.value
-            inputs.extend(per_deg.inputs + static.inputs)
+            per_load = per_deg.value / static_load.value
+            inputs.extend(per_deg.inputs + static_load.inputs)
         gain = r.reducer.optional("KGAMMA_GAIN", index, (0, 0, 0, 0), 1.0)
         inputs.extend(gain.inputs)
         values.append(-per_load * gain.value)

@@ -101,8 +101,9 @@ from vehicle_roll_sim.physics.engine import (
     simulate,
 )
 from vehicle_roll_sim.physics.params import PARAMETER_NAMES, PARAMETER_SPECS, VehicleParameters
+from vehicle_roll_sim.physics.suspension_table import SuspensionTables
 from vehicle_roll_sim.physics.tyre_table import TyreTables
-from vehicle_roll_sim.tyre_file import TYRE_TABLE_KEY, read_tyre_file
+from vehicle_roll_sim.tyre_file import TYRE_TABLE_KEY, read_table_file
 from vehicle_roll_sim_msgs.msg import (
     AntiRollBarCommand,
     DriverInput,
@@ -183,10 +184,13 @@ def reset_problem(request: Any, model: str, current: dict[str, float]
     return problem, candidate
 
 
-def load_tyre_tables(path: str) -> TyreTables | None:
-    """The table tyres of ``tyre_table_file`` (None for an empty name); ParameterError
-    naming the file and the problem."""
-    return read_tyre_file(path) if path else None
+Tables = tuple[TyreTables | None, SuspensionTables | None]
+
+
+def load_tables(path: str) -> Tables:
+    """The tyre and suspension tables of ``tyre_table_file`` (none for an empty name);
+    ParameterError naming the file and the problem."""
+    return read_table_file(path) if path else (None, None)
 
 
 class SimNode(Node):
@@ -211,8 +215,8 @@ class SimNode(Node):
                                  self._mode, output_qos)
         if problem:
             raise ParameterError(problem)
-        self._tyre_tables = load_tyre_tables(str(self.get_parameter(TYRE_TABLE_KEY).value))
-        self._checked_tables: tuple[str, TyreTables | None] | None = None
+        self._tables = load_tables(str(self.get_parameter(TYRE_TABLE_KEY).value))
+        self._checked_tables: tuple[str, Tables] | None = None
         self._params = self._vehicle(self._vehicle_values)
         self._resetting = False
         self.add_on_set_parameters_callback(self._on_set_parameters)
@@ -343,8 +347,12 @@ class SimNode(Node):
         return Stepper(self._params, model=self._model, dt=self._dt,
                        initial_speed=initial_speed)
 
-    def _vehicle(self, values: Mapping[str, float]) -> VehicleParameters:
-        return prm.check_vehicle(values).with_tyre_tables(self._tyre_tables)
+    def _vehicle(self, values: Mapping[str, float],
+                 tables: Tables | None = None
+                 ) -> VehicleParameters:
+        tyres, suspension = self._tables if tables is None else tables
+        return (prm.check_vehicle(values).with_tyre_tables(tyres)
+                .with_suspension_tables(suspension))
 
     def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
         """Validation only (the on-set callback): accept or refuse the whole set."""
@@ -357,13 +365,13 @@ class SimNode(Node):
         problem = check_settings(model, dt, speed, self._mode)
         if problem:
             return prm.refuse(problem)
-        tables = self._tyre_tables
+        tables = self._tables
         try:
             if TYRE_TABLE_KEY in changes:
                 path = str(changes[TYRE_TABLE_KEY])
-                tables = load_tyre_tables(path)
+                tables = load_tables(path)
                 self._checked_tables = (path, tables)  # read once: the post-set takes it
-            prm.check_vehicle(vehicle).with_tyre_tables(tables)
+            self._vehicle(vehicle, tables)
         except ParameterError as err:
             return prm.refuse(str(err))
         return prm.accept()
@@ -376,8 +384,8 @@ class SimNode(Node):
         if TYRE_TABLE_KEY in changes:
             path = str(changes[TYRE_TABLE_KEY])
             checked = self._checked_tables
-            self._tyre_tables = (checked[1] if checked is not None and checked[0] == path
-                                 else load_tyre_tables(path))  # in force from the next reset
+            self._tables = (checked[1] if checked is not None and checked[0] == path
+                            else load_tables(path))  # in force from the next reset
             self._checked_tables = None
         if "frame_id" in changes:
             self._outputs.set_frame_id(str(changes["frame_id"]))
