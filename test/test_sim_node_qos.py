@@ -66,7 +66,11 @@ def test_a_stopped_reliable_subscriber_does_not_stall_realtime(ros_domain_id: in
         rt.wait_for(lambda: len(_peer_stamps(peer.log_text())) >= 50 and len(published) >= 50,
                     20.0, "roll_state at the peer and here")
         reset = rt.node.create_client(ResetSimulation, "/sim_node/reset")
-        rt.wait_for_service(reset)
+        request = ResetSimulation.Request()
+        request.initial_speed = 15.0
+        # one call first: the client and the server have matched both ways before the
+        # stop (a stopped participant slows the discovery of new endpoints, not the node)
+        assert rt.call(reset, request).success
         time.sleep(0.5)
         # the machine's own scheduling noise meanwhile (a bare sleep loop, another process)
         floor = subprocess.Popen(
@@ -80,7 +84,6 @@ def test_a_stopped_reliable_subscriber_does_not_stall_realtime(ros_domain_id: in
             stopped = time.monotonic()
             time.sleep(0.5)
             # the node's callbacks go on: a reset is answered while the peer is stopped
-            request = ResetSimulation.Request()
             request.initial_speed = 12.0
             asked = time.monotonic()
             assert rt.call(reset, request, timeout=10.0).success

@@ -81,8 +81,13 @@ class Curve:
         return Curve(self.x, tuple(v * factor for v in self.y))
 
     def packed(self, scale: float = 1.0) -> np.ndarray:
-        """This curve's part of the block: point count, the x, the y / scale."""
-        return np.concatenate([[len(self.x)], self.x, np.asarray(self.y) / scale])
+        """This curve's part of the block: point count (negative for a uniform grid, which
+        the kernel indexes directly instead of bisecting), the x, the y / scale."""
+        x = np.asarray(self.x)
+        steps = np.diff(x)
+        uniform = len(x) > 2 and float(np.ptp(steps)) <= 1e-9 * float(x[-1] - x[0])
+        count = -len(x) if uniform else len(x)
+        return np.concatenate([[count], x, np.asarray(self.y) / scale])
 
 
 def check_curve(curve: Curve, *, name: str) -> None:
@@ -226,6 +231,9 @@ class SuspensionTables:
 def _curve_value(tb: np.ndarray, o: int, value: float) -> float:
     """The curve at ``tb[o]`` (count, x, y) at ``value``: linear, extrapolated."""
     n = int(tb[o])
+    uniform = n < 0
+    if uniform:
+        n = -n
     xs = o + 1
     ys = o + 1 + n
     lo = 0
@@ -234,6 +242,9 @@ def _curve_value(tb: np.ndarray, o: int, value: float) -> float:
         lo = 0
     elif value >= tb[xs + n - 2]:
         lo = n - 2
+    elif uniform:
+        lo = int((value - tb[xs]) * (n - 1) / (tb[xs + n - 1] - tb[xs]))
+        lo = min(max(lo, 0), n - 2)
     else:
         while hi - lo > 1:
             mid = (lo + hi) // 2

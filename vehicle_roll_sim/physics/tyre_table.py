@@ -227,8 +227,39 @@ def _column_force(tb: np.ndarray, o: int, j: int, slip: float) -> float:
 @nb.njit(cache=True, inline="always")
 def _carpet_force_at(tb: np.ndarray, o: int, j0: int, j1: int, w0: float, w1: float,
                      slip: float) -> float:
-    """Force at a slip for a load given by its columns and weights (:func:`_load_weights`)."""
-    return w0 * _column_force(tb, o, j0, slip) + w1 * _column_force(tb, o, j1, slip)
+    """Force at a slip for a load given by its columns and weights (:func:`_load_weights`;
+    column -1 is the zero-load column): one slip bracket serves both columns, a symmetric
+    carpet is extended oddly (as :func:`_column_force`, which this inlines)."""
+    n_slip = int(tb[o + _N_SLIP])
+    n_load = int(tb[o + _N_LOAD])
+    slips = o + _HEADER
+    forces = o + _HEADER + n_slip + n_load
+    sign = 1.0
+    s = slip
+    if tb[slips] >= 0.0 and s < 0.0:
+        sign = -1.0
+        s = -s
+    scale = 1.0
+    if s <= tb[slips]:
+        row = 0
+        w = 0.0
+        if tb[slips] > 0.0:  # a symmetric carpet without its zero row: linear to zero
+            scale = s / tb[slips]
+    elif s >= tb[slips + n_slip - 1]:
+        row = n_slip - 2
+        w = 1.0
+    else:
+        row = _bracket(tb, slips, n_slip, s)
+        s0 = tb[slips + row]
+        w = (s - s0) / (tb[slips + row + 1] - s0)
+    lo = forces + row * n_load
+    hi = lo + n_load
+    f = 0.0
+    if j0 >= 0:
+        f += w0 * ((1.0 - w) * tb[lo + j0] + w * tb[hi + j0])
+    if j1 >= 0:
+        f += w1 * ((1.0 - w) * tb[lo + j1] + w * tb[hi + j1])
+    return sign * scale * f
 
 
 @nb.njit(cache=True, inline="always")
