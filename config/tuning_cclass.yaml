@@ -20,7 +20,8 @@
 # the .par vehicle's while f1 pulls its DLC roll towards CarSim's: the front trades
 # matching CarSim in the DLC against keeping the .par ride behaviour.
 #
-# Bounds around the .par values (p): springs 0.5 p - 1.5 p, dampers 0.5 p - 2 p,
+# Bounds around the .par values (p), as factors (so an --extended-physics import works too):
+# springs 0.5 p - 1.5 p, dampers 0.5 p - 2 p,
 # roll_inertia 0.5 p - 1.5 p, roll_stiffness (the anti-roll bars, MX_AUX) 0 - 2 p;
 # roll_damping: the .par has none (0), bounds 0 - 4000 N m s/rad (the paper's upper bound).
 # The .par values these are built from: roll_inertia 536.6 kg m^2 (IXX_SU); springs
@@ -47,18 +48,18 @@ benchmarks:
       speed_kmh: 20
     window: [5.0, null]         # the first 5 s accelerate to 20 km/h
 
-variables:                      # [lower, upper]; initial = the .par value
-  roll_inertia:        [268.3, 804.9]       # kg m^2, 0.5-1.5 x 536.6
-  spring_stiffness_fr: [12415.7, 37247.1]   # N/m, 0.5-1.5 x 24831.4
-  spring_stiffness_fl: [12415.7, 37247.1]
-  spring_stiffness_rr: [9710.9, 29132.7]    # N/m, 0.5-1.5 x 19421.8
-  spring_stiffness_rl: [9710.9, 29132.7]
-  damping_fr:          [2177.0, 8707.9]     # N s/m, 0.5-2 x 4354.0
-  damping_fl:          [2177.0, 8707.9]
-  damping_rr:          [1485.0, 5939.9]     # N s/m, 0.5-2 x 2969.9
-  damping_rl:          [1485.0, 5939.9]
+variables:                      # bounds as factors of the .par value; initial = the .par value
+  roll_inertia:        {scale: [0.5, 1.5]}
+  spring_stiffness_fr: {scale: [0.5, 1.5]}  # left = right (symmetric: true, the default)
+  spring_stiffness_fl: {scale: [0.5, 1.5]}
+  spring_stiffness_rr: {scale: [0.5, 1.5]}
+  spring_stiffness_rl: {scale: [0.5, 1.5]}
+  damping_fr:          {scale: [0.5, 2.0]}
+  damping_fl:          {scale: [0.5, 2.0]}
+  damping_rr:          {scale: [0.5, 2.0]}
+  damping_rl:          {scale: [0.5, 2.0]}
   roll_damping:        [0.0, 4000.0]        # N m s/rad; the .par has 0
-  roll_stiffness:      [0.0, 84002.2]       # N m/rad, 0-2 x 42001.1
+  roll_stiffness:      {scale: [0.0, 2.0]}
 
 nsga2:                          # Table 2 operators; a smaller budget than the paper's
   generations: 60

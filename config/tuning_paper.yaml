@@ -31,6 +31,7 @@ benchmarks:
     bag: bags/roll_bump_20kmh
     window: [5.0, null]         # s: the first 5 s accelerate to 20 km/h and are ignored
 
+symmetric: false                # the paper tunes each corner on its own (Table 1's eleven)
 variables:                      # Table 1 (PAPER-NOTES reading): lower, upper, initial
   roll_inertia:        {lower: 100.0,   upper: 1000.0,  initial: 700.0}     # kg m^2, I_r
   spring_stiffness_fr: {lower: 20000.0, upper: 40000.0, initial: 30000.0}   # N/m, K_sfr

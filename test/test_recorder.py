@@ -100,3 +100,55 @@ def test_record_refuses_existing_output(ros_domain_id: int, tmp_path: Path) -> N
         env=dict(os.environ, ROS_DOMAIN_ID=str(ros_domain_id)))
     assert result.returncode == 2
     assert "exists already" in result.stderr and result.stderr.count("\n") == 1
+
+
+def test_subscription_qos_follows_the_publishers() -> None:
+    from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+
+    from vehicle_roll_sim.nodes.recorder import bag_qos, subscription_qos
+
+    latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    best_effort = QoSProfile(depth=5, reliability=ReliabilityPolicy.BEST_EFFORT)
+    qos = subscription_qos([latched])
+    assert qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
+    assert qos.reliability == ReliabilityPolicy.RELIABLE
+    qos = subscription_qos([latched, best_effort])  # receives from both
+    assert qos.durability == DurabilityPolicy.VOLATILE
+    assert qos.reliability == ReliabilityPolicy.BEST_EFFORT
+    from rosbags.interfaces import QosDurability, QosHistory, QosReliability
+
+    converted = bag_qos(latched)
+    assert converted.durability == QosDurability.TRANSIENT_LOCAL
+    assert converted.reliability == QosReliability.RELIABLE
+    assert converted.history == QosHistory.KEEP_LAST and converted.depth == 1
+
+
+def test_a_topic_published_later_is_recorded_with_its_qos(ros_domain_id: int,
+                                                          node_log_dir: Path,
+                                                          tmp_path: Path) -> None:
+    """The recorder subscribes a topic once it has a publisher (as ros2 bag record does),
+    with the publisher's QoS, which goes into metadata.yaml."""
+    from rclpy.qos import DurabilityPolicy
+
+    bag = tmp_path / "late"
+    command = module_command("vehicle_roll_sim.cli", "record", "--out", str(bag),
+                             "--topics", "roll_state", "imu")
+    with ros_test_node(domain_id=ros_domain_id) as rt, \
+            running_node(command, domain_id=ros_domain_id, log_dir=node_log_dir,
+                         ready="recording 2 topics") as recorder:
+        publisher = rt.node.create_publisher(RollState, "roll_state", QoSProfile(
+            depth=1000, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        rt.wait_for(lambda: publisher.get_subscription_count() > 0, 15.0, "the recorder")
+        for i in range(N):
+            state = RollState(roll_angle=i * 1e-4)
+            state.header.stamp = ns_to_stamp(1_000_000_000 + i * 1_000_000)
+            publisher.publish(state)
+        assert publisher.wait_for_all_acked(Duration(seconds=10))
+        recorder.stop()
+    assert len(list(iter_messages(bag, ["/roll_state"]))) == N
+    info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    topics = {t["topic_metadata"]["name"]: t["topic_metadata"]
+              for t in info["topics_with_message_count"]}
+    (offered,) = yaml.safe_load(topics["/roll_state"]["offered_qos_profiles"])
+    assert offered["durability"] == 1 and offered["reliability"] == 1  # transient local
+    assert topics["/imu"]["offered_qos_profiles"] == ""  # never published

@@ -387,6 +387,7 @@ def test_repeated_resets_do_not_leak(lockstep_sim: tuple[NodeProcess, RosTestNod
     ("cg_to_front_axle:=3.0", "cg_to_front_axle"),
     ("model:=7dof", "model"),
     ("dt:=1e-7", "dt"),
+    ("output_qos:=fast", "output_qos"),
 ])
 def test_bad_start_parameters_exit_with_one_line(override: str, named: str,
                                                  ros_domain_id: int, node_log_dir: Path

@@ -31,7 +31,7 @@ from vehicle_roll_sim.physics.scenarios import make_scenario
 from vehicle_roll_sim.series import InputSeries
 
 CODECS = [codec.DRIVER_INPUT, codec.ROAD_INPUT, codec.ARB_COMMAND, codec.ROLL_STATE,
-          codec.WHEEL_STATES, codec.IMU]
+          codec.WHEEL_STATES, codec.IMU, codec.ODOMETRY]
 BAG = source_root() / "bags" / "dlc_70kmh"
 
 
@@ -68,11 +68,52 @@ def test_field_lists_come_from_the_message_classes() -> None:
     for c in CODECS:
         fields = list(c.msg_type.get_fields_and_field_types())
         top = list(dict.fromkeys(name.split(".")[0] for name in c.names))
-        assert fields == ["header", *top]
+        assert fields == ["header", *c.strings, *top]
     assert codec.DRIVER_INPUT.names == ("steering_wheel_angle", "road_wheel_angle_fl",
                                         "road_wheel_angle_fr", "target_speed", "drive_torque")
     assert codec.ROAD_INPUT.labels[2] == ("height[rl]", "height")
     assert codec.IMU.size == 37 and codec.IMU.slice("orientation.w") == slice(3, 4)
+
+
+@pytest.mark.parametrize("child", ["", "b", "base", "base_link", "car1/base_link_long"])
+def test_strings_after_the_header(child: str) -> None:
+    """Odometry's child_frame_id: a string fixed per encoder between header and floats."""
+    c = codec.ODOMETRY
+    assert c.strings == ("child_frame_id",) and c.size == 85
+    values = _values(c, seed=2)
+    for frame_id in ("", "odom", "map_frame"):
+        data = c.encoder(frame_id, (child,)).encode(7_000_000_001, values)
+        msg = deserialize_message(data, c.msg_type)
+        assert (msg.header.frame_id, msg.child_frame_id) == (frame_id, child)
+        assert _same(c.values_of(msg), values)
+        reference = serialize_message(msg)
+        assert len(reference) == len(data) and c.is_exact(reference)
+        assert _same(c.decode(reference)[1], values)
+    with pytest.raises(ValueError, match="2 strings, expected 1"):
+        c.encoder("odom", ("a", "b"))
+
+
+def test_odometry_from_channels() -> None:
+    ch = np.random.default_rng(4).normal(size=N_CHANNELS) * 0.1
+    outputs = conv.Outputs("base_link", "odom")
+    odom = deserialize_message(outputs.odometry(9, ch, 0.25, -0.5), codec.ODOMETRY.msg_type)
+    assert (odom.header.frame_id, odom.child_frame_id) == ("odom", "base_link")
+    position = odom.pose.pose.position
+    assert (position.x, position.y, position.z) == (
+        ch[layout.CH_X_POSITION], ch[layout.CH_Y_POSITION], ch[layout.CH_HEAVE])
+    q = odom.pose.pose.orientation
+    assert (q.x, q.y, q.z, q.w) == pytest.approx(conv.quaternion_from_euler(
+        ch[layout.CH_ROLL_ANGLE], ch[layout.CH_PITCH_ANGLE], ch[layout.CH_HEADING]))
+    twist = odom.twist.twist
+    assert (twist.linear.x, twist.linear.y, twist.linear.z) == (
+        ch[layout.CH_LONGITUDINAL_SPEED], ch[layout.CH_LATERAL_SPEED], -0.5)
+    assert (twist.angular.x, twist.angular.y, twist.angular.z) == (
+        ch[layout.CH_ROLL_RATE], 0.25, ch[layout.CH_YAW_RATE])
+    assert list(odom.pose.covariance) == [0.0] * 36
+    outputs.set_frame_id("car/base")
+    outputs.set_odom_frame_id("car/odom")
+    odom = deserialize_message(outputs.odometry(9, ch, 0.0, 0.0), codec.ODOMETRY.msg_type)
+    assert (odom.header.frame_id, odom.child_frame_id) == ("car/odom", "car/base")
 
 
 def test_big_endian_and_other_encodings() -> None:

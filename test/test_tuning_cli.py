@@ -234,3 +234,22 @@ def test_twin_benchmarks_from_config(tmp_path: Path) -> None:
     assert setup.ride.window_start == 5.0  # the scenario's ignore_before
     assert setup.handling.output_time[-1] == pytest.approx(3.0)
     assert setup.initial.tolist() == [VehicleParameters().roll_stiffness]
+
+
+def test_symmetric_vehicles_stay_symmetric() -> None:
+    """A left/right pair on a symmetric base is one design variable unless the config says
+    ``symmetric: false``; the tuned parameters then keep left = right."""
+    from vehicle_roll_sim.physics.params import VehicleParameters
+    from vehicle_roll_sim.tuning.config import mirror_symmetric
+    from vehicle_roll_sim.tuning.design import DesignVariable
+
+    base = VehicleParameters()
+    pair = (DesignVariable("spring_stiffness_fl", 20000.0, 40000.0, 30000.0),
+            DesignVariable("spring_stiffness_fr", 20000.0, 40000.0, 30000.0),
+            DesignVariable("damping_rl", 500.0, 1000.0, 800.0),
+            DesignVariable("damping_rr", 400.0, 1000.0, 800.0))  # other bounds: kept apart
+    joined = mirror_symmetric(pair, base)
+    assert [v.name for v in joined] == ["spring_stiffness_fl", "damping_rl", "damping_rr"]
+    assert joined[0].mirrors == ("spring_stiffness_fr",)
+    asymmetric = base.replace(spring_stiffness_fr=base.spring_stiffness_fl + 1.0)
+    assert len(mirror_symmetric(pair, asymmetric)) == 4

@@ -155,7 +155,9 @@ K_LIFT_REAR = 58
 K_SOLID_FRONT = 59  # 1: the axle's wheels lean with the axle (solid axle), not the body
 K_SOLID_REAR = 60
 K_SUSPENSION_TABLE = 61  # 0: linear suspension; else the suspension block's start in the block
-K_TYRE = 62  # Magic Formula tyre block
+K_CONTACT_LEAN = 62  # m, free tyre radius for the contact point of a leaning wheel (0: below
+#: the wheel centre): the load acts (R0 - Fz / k_t) sin(inclination) to the side
+K_TYRE = 63  # Magic Formula tyre block
 N_COEFFICIENTS = K_TYRE + N_TYRE_COEFFICIENTS
 #: A table-tyre vehicle's table block (tyre_table.TyreTables.packed) follows at N_COEFFICIENTS.
 K_TYRE_TABLE = N_COEFFICIENTS

@@ -25,6 +25,11 @@ Model (body frame, REP 103 axes, small roll and pitch angles):
 * Pitch about the ground: ``I_yy theta'' = -sum x_i F_s,i - m_s h_cg a_x + m_s g h_cg
   sin(theta)`` (no anti-dive or anti-squat geometry).
 * Tyre vertical: ``Fz = max(0, Fz_static + k_t (z_road - z_u))`` (lift-off allowed).
+* Leaning wheels (``contact_lean_radius`` R > 0): a wheel inclined to the road by gamma
+  touches it at its lowest point, ``(R - Fz / k_t) sin(gamma)`` beside the wheel centre, so
+  its load is also a roll moment ``Fz (R - Fz / k_t) sin(gamma)`` on what the wheel leans
+  with: the body (independent suspension) or its solid axle (a vertical force pair on the
+  two wheels).
 * Wheel spin: ``J dw/dt = T_drive/brake - R Fx - rolling resistance``. Slips:
   ``kappa = (w R - v_long) / max(|v_long|, V_LOW)``, ``alpha = -atan(v_lat / max(|v_long|,
   V_LOW))`` (the floor keeps both finite through standstill).
@@ -91,6 +96,7 @@ from vehicle_roll_sim.physics.layout import (
     K_CAMBER_REAR,
     K_CAMBER_THRUST,
     K_CG_HEIGHT,
+    K_CONTACT_LEAN,
     K_CORNER_X,
     K_CORNER_Y,
     K_DAMPER,
@@ -215,6 +221,7 @@ def coefficients(params: VehicleParameters) -> np.ndarray:
     kc[K_LIFT_REAR] = 0.5 * AIR_DENSITY * p.lift_area_rear
     kc[K_SOLID_FRONT] = p.solid_axle_front
     kc[K_SOLID_REAR] = p.solid_axle_rear
+    kc[K_CONTACT_LEAN] = p.contact_lean_radius
     if p.tyre_tables is not None:
         kc[K_TYRE_MODEL] = 1.0
         kc = np.concatenate([kc, p.tyre_tables.packed()])
@@ -314,6 +321,10 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
     fy_rear = 0.0
     in_contact = 0
     table_tyres = kc[K_TYRE_MODEL] > 0.5
+    lean_radius = kc[K_CONTACT_LEAN]
+    lean_body = 0.0  # roll moment of the leaning wheels' loads on the body, N m
+    lean_front = 0.0  # the same on a solid axle
+    lean_rear = 0.0
     for i in range(4):
         xi = kc[K_CORNER_X + i]
         yi = kc[K_CORNER_Y + i]
@@ -366,10 +377,11 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
             fx, fy, slope = table_tyre_forces(kc, K_TYRE_TABLE, i, fz, kappa, alpha)
         else:
             fx, fy, slope = tyre_forces(kc, K_TYRE, fz, kappa, alpha)
-        if kc[K_CAMBER_THRUST] != 0.0:
+        if kc[K_CAMBER_THRUST] != 0.0 or lean_radius != 0.0:
             # inclination to the road, > 0 top to the right (about +x): the body's roll plus
             # the wheel's camber against the body (top outward > 0)
-            if kc[K_SOLID_FRONT if i < 2 else K_SOLID_REAR] > 0.5:
+            solid = kc[K_SOLID_FRONT if i < 2 else K_SOLID_REAR] > 0.5
+            if solid:
                 # a solid axle's wheels lean with the axle
                 j = UNSPRUNG_POSITION + (0 if i < 2 else 2)
                 gamma = (x[j] - x[j + 1]) / kc[K_TRACK_FRONT if i < 2 else K_TRACK_REAR]
@@ -377,6 +389,17 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
                 camber = camber_slope * jounce
                 gamma = phi - camber if left else phi + camber
             fy -= kc[K_CAMBER_THRUST] * fz * gamma
+            if lean_radius != 0.0:
+                # the contact point of a leaning wheel: its lowest point, r_loaded sin(gamma)
+                # to the left of the wheel centre; the load there is a moment about +x on
+                # what the wheel leans with
+                lean = fz * (lean_radius - fz / kc[K_TYRE_STIFFNESS]) * math.sin(gamma)
+                if not solid:
+                    lean_body += lean
+                elif i < 2:
+                    lean_front += lean
+                else:
+                    lean_rear += lean
         fx_b = fx * cd - fy * sd
         fy_b = fx * sd + fy * cd
         sum_fx += fx_b
@@ -448,10 +471,10 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         pitch_moment -= xi * f_s
         left = i == 0 or i == 2
         if i < 2:
-            bar_force = -bar_f / t_f if left else bar_f / t_f
+            bar_force = (lean_front - bar_f) / t_f if left else (bar_f - lean_front) / t_f
             link_force = link_f if left else -link_f
         else:
-            bar_force = -bar_r / t_r if left else bar_r / t_r
+            bar_force = (lean_rear - bar_r) / t_r if left else (bar_r - lean_rear) / t_r
             link_force = link_r if left else -link_r
         tyre_force = ch[CH_NORMAL_FORCE + i] - kc[K_STATIC_LOAD + i]
         acc[UNSPRUNG_VELOCITY + i] = ((tyre_force - f_s + bar_force + link_force)
@@ -469,7 +492,8 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
     h = kc[K_ROLL_ARM]
     h_cg = kc[K_CG_HEIGHT]
     acc[HEAVE_RATE] = heave_force / m_s
-    roll_other = roll_moment + m_s * 9.81 * h * math.sin(phi) + bar_f + bar_r
+    roll_other = (roll_moment + m_s * 9.81 * h * math.sin(phi) + bar_f + bar_r
+                  + lean_body)
     if kc[K_LATERAL_ROLL_COUPLING] > 0.5:
         # the sprung CG, h above the roll axis, swings out by -h phi: m a_y - m_s h phi'' =
         # sum Fy and I phi'' = M + m_s h a_y, solved together

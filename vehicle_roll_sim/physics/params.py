@@ -237,6 +237,14 @@ class VehicleParameters:
     solid_axle_rear: float = _p(0.0, "1", "1: the rear wheels lean with their axle (solid "
                                 "axle), 0: with the body", 0.0, 1.0,
                                 carsim="L_SPRINGS / M_US_AXLE present", source="0: independent")
+    contact_lean_radius: float = _p(0.0, "m", "free tyre radius for the contact point of a "
+                                    "leaning wheel: the tyre's load acts (R - Fz / k_t) "
+                                    "sin(inclination to the road) beside the wheel centre, "
+                                    "toward the side the wheel's bottom leans, a roll moment "
+                                    "on the body (independent suspension) or on the axle "
+                                    "(solid axle); 0: below the wheel centre (the paper's "
+                                    "model)", 0.0, 5.0, carsim="R0 (mean over the tyres)",
+                                    source="0: none")
     # --- aerodynamic lift (14-DOF; 0 = none) ------------------------------------------------
     lift_area_front: float = _p(0.0, "m^2", "aerodynamic lift of the front axle: lift "
                                 "coefficient times area, the force 0.5 rho ClA u^2 acts up on "

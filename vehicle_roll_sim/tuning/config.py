@@ -23,9 +23,12 @@ Layout (every key but ``variables`` is optional; defaults in brackets)::
           output_step: 0.005      # s [the scenario's input sample time]
           options: {height: 0.075}
         window: [5.0, null]       # [scenario's ignore_before for twins, else 0]
+    symmetric: true               # [true] a left/right pair with equal bounds and initial
+                                  # values on a symmetric base is one variable (left name)
     variables:                    # any vehicle parameter; in this order in the results
       roll_inertia: {lower: 100, upper: 1000, initial: 700}   # initial [base vehicle]
       roll_stiffness: [100, 60000]                             # short form: bounds only
+      damping_fl: {scale: [0.5, 2.0]}                          # factors of the base value
     nsga2:                        # defaults: the paper's Table 2 (see runner.NsgaSettings)
       generations: 500
       population: 30
@@ -79,11 +82,11 @@ from vehicle_roll_sim.vehicle_file import load_vehicle_file
 
 PACKAGE_NAME = "vehicle_roll_sim"
 TOP_KEYS = frozenset({"model", "dt", "vehicle", "objective", "benchmarks", "variables",
-                      "nsga2", "workers"})
+                      "symmetric", "nsga2", "workers"})
 BENCHMARK_KEYS = frozenset({"bag", "twin", "window", "initial_speed"})
 TWIN_KEYS = frozenset({"scenario", "vehicle", "speed_kmh", "duration", "output_step",
                        "options"})
-VARIABLE_KEYS = frozenset({"lower", "upper", "initial"})
+VARIABLE_KEYS = frozenset({"lower", "upper", "initial", "scale"})
 OBJECTIVE_KEYS = frozenset(f.name for f in fields(ObjectiveSettings))
 NSGA_KEYS = frozenset(f.name for f in fields(NsgaSettings))
 
@@ -268,6 +271,19 @@ def _variables(spec: Any, *, where: str, base: VehicleParameters) -> tuple[Desig
         else:
             entry = _mapping(bounds, here)
             _check_keys(entry, VARIABLE_KEYS, here)
+        if "scale" in entry:  # bounds as factors of the base vehicle's value
+            factors = entry.pop("scale")
+            value = getattr(base, str(name), None)
+            if (not isinstance(factors, list | tuple) or len(factors) != 2
+                    or not all(isinstance(f, int | float) and not isinstance(f, bool)
+                               for f in factors)):
+                raise TuningConfigError(f"{here}: scale must be [lower factor, upper factor]")
+            if value is None or not value > 0.0:
+                raise TuningConfigError(f"{here}: scale needs a base value > 0, got {value!r}"
+                                        " (give lower and upper instead)")
+            if "lower" in entry or "upper" in entry:
+                raise TuningConfigError(f"{here}: give scale or lower/upper, not both")
+            entry["lower"], entry["upper"] = factors[0] * value, factors[1] * value
         if "lower" not in entry or "upper" not in entry:
             raise TuningConfigError(f"{here}: needs lower and upper bounds")
         try:
@@ -277,6 +293,35 @@ def _variables(spec: Any, *, where: str, base: VehicleParameters) -> tuple[Desig
         except TuningConfigError as err:
             raise TuningConfigError(f"{where}: {err}") from err
     return tuple(variables)
+
+
+#: Left/right pairs that a symmetric vehicle keeps equal.
+SIDE_PAIRS: tuple[tuple[str, str], ...] = tuple(
+    (f"{stem}_{axle}l", f"{stem}_{axle}r")
+    for stem in ("spring_stiffness", "damping") for axle in ("f", "r"))
+
+
+def mirror_symmetric(variables: tuple[DesignVariable, ...], base: VehicleParameters
+                     ) -> tuple[DesignVariable, ...]:
+    """Join each left/right pair whose two variables have the same bounds and initial
+    value, on a base vehicle with equal left and right values, into one variable (named by
+    the left one, the right one its mirror): the tuned vehicle stays left/right symmetric
+    (``symmetric: false`` in the config tunes each side on its own)."""
+    by_name = {v.name: v for v in variables}
+    joined: dict[str, str] = {}
+    for left, right in SIDE_PAIRS:
+        a, b = by_name.get(left), by_name.get(right)
+        if (a is not None and b is not None and (a.lower, a.upper, a.initial)
+                == (b.lower, b.upper, b.initial)
+                and getattr(base, left) == getattr(base, right)):
+            joined[left] = right
+    result = []
+    for v in variables:
+        if v.name in joined.values():
+            continue
+        mirrors = (joined[v.name],) if v.name in joined else ()
+        result.append(DesignVariable(v.name, v.lower, v.upper, v.initial, mirrors))
+    return tuple(result)
 
 
 def load_tuning_config(
@@ -342,6 +387,11 @@ def load_tuning_config(
         raise TuningConfigError(f"{where}: {err}") from err
 
     variables = _variables(top.get("variables"), where=f"{where}: variables", base=base)
+    symmetric = top.get("symmetric", True)
+    if not isinstance(symmetric, bool):
+        raise TuningConfigError(f"{where}: symmetric must be true or false, got {symmetric!r}")
+    if symmetric:
+        variables = mirror_symmetric(variables, base)
 
     nsga_block = _mapping(top.get("nsga2"), f"{where}: nsga2")
     _check_keys(nsga_block, NSGA_KEYS, f"{where}: nsga2")

@@ -45,18 +45,22 @@ def _number(value: Any, what: str) -> float:
 
 @dataclass(frozen=True)
 class DesignVariable:
-    """One tuned vehicle parameter with its search bounds and initial value."""
+    """One tuned vehicle parameter with its search bounds and initial value; ``mirrors``
+    (e.g. ``spring_stiffness_fr`` for ``spring_stiffness_fl``) take the same value, so a
+    left/right symmetric vehicle stays symmetric."""
 
     name: str
     lower: float
     upper: float
     initial: float
+    mirrors: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         try:
-            check_names([self.name])
+            check_names([self.name, *self.mirrors])
         except ParameterError as err:
             raise TuningConfigError(f"design variable: {err}") from err
+        object.__setattr__(self, "mirrors", tuple(self.mirrors))
         spec = PARAMETER_SPECS[self.name]
         lower = _number(self.lower, f"design variable '{self.name}': lower bound")
         upper = _number(self.upper, f"design variable '{self.name}': upper bound")
@@ -188,7 +192,7 @@ class TuningSetup:
         variables = tuple(self.variables)
         if not variables:
             raise TuningConfigError("the tuning setup needs at least one design variable")
-        names = [v.name for v in variables]
+        names = [n for v in variables for n in (v.name, *v.mirrors)]
         duplicates = sorted({n for n in names if names.count(n) > 1})
         if duplicates:
             raise TuningConfigError(f"design variable(s) named twice: {', '.join(duplicates)}")
@@ -238,7 +242,11 @@ class TuningSetup:
         values = np.asarray(design, dtype=np.float64)
         if values.shape != (self.n_var,):
             raise ValueError(f"design vector has shape {values.shape}, expected ({self.n_var},)")
-        return {name: float(value) for name, value in zip(self.names, values, strict=True)}
+        result: dict[str, float] = {}
+        for variable, value in zip(self.variables, values, strict=True):
+            for name in (variable.name, *variable.mirrors):
+                result[name] = float(value)
+        return result
 
     def parameters(self, design: Sequence[float] | np.ndarray) -> VehicleParameters:
         """The full vehicle of a design: the base vehicle with the variables replaced.
