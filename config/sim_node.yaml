@@ -3,10 +3,14 @@
 # the package defaults (vehicle_roll_sim/params.py documents each one, its unit and range).
 # model: 4dof | 14dof; mode: realtime | lockstep (read-only); dt: integration step in s,
 # 0 = the model's default (0.002 for 14dof, 0.005 for 4dof); publish_rate: Hz, realtime
-# mode (read-only); publish_clock: publish /clock (read-only); initial_speed: m/s, the
-# equilibrium a reset starts from (realtime mode and ~/run_scenario).
-# Vehicle parameters, model, dt and initial_speed changed with ros2 param set take effect
-# at the next ~/reset.
+# mode (read-only); publish_clock: publish /clock (read-only; it continues across resets);
+# restart_clock: restart /clock at 0 with every reset instead (read-only; use_sim_time
+# nodes then see time go backwards); output_qos: reliable | sensor_data, the QoS of
+# roll_state, wheel_states, imu and odom (read-only); frame_id: of the headers, odom's
+# child frame; odom_frame_id: odom's header frame; initial_speed: m/s, the equilibrium a
+# reset starts from (realtime mode and ~/run_scenario).
+# Vehicle parameters, model, dt, initial_speed and tyre_table_file changed with ros2 param
+# set take effect at the next ~/reset (the node logs "applies at the next ~/reset").
 /**/sim_node:
   ros__parameters:
     model: 14dof
@@ -14,7 +18,10 @@
     dt: 0.0
     publish_rate: 100.0
     publish_clock: false
+    restart_clock: false
+    output_qos: reliable
     frame_id: base_link
+    odom_frame_id: odom
     initial_speed: 0.0
     tyre_table_file: ""  # table tyres (vrs import-carsim --extended-physics); "": Magic Formula
     use_sim_time: false
@@ -72,5 +79,8 @@
     tyre_camber_stiffness: 0.0  # camber thrust per unit load: lateral force toward the side t
     solid_axle_front: 0.0  # 1: the front wheels lean with their axle (a solid axle: incl
     solid_axle_rear: 0.0  # 1: the rear wheels lean with their axle (solid axle), 0: wit
+    contact_lean_radius: 0.0  # free tyre radius for the contact point of a leaning wheel: t
+    unsprung_cg_height_front: 0.0  # height above the ground of the front unsprung masses' CG: t
+    unsprung_cg_height_rear: 0.0  # the same for the rear unsprung masses
     lift_area_front: 0.0  # aerodynamic lift of the front axle: lift coefficient times a
     lift_area_rear: 0.0  # aerodynamic lift of the rear axle (as lift_area_front, over 

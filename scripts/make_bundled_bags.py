@@ -4,7 +4,8 @@
 The paper's two tests, simulated with the 14-DOF model and the paper's Table 3 parameters
 (config/paper_table3.yaml), written as benchmark bags: the inputs on
 /benchmark/driver_input and /benchmark/road_input, the response on /benchmark/roll_state,
-5 ms apart. Deterministic: running it again gives the same messages.
+5 ms apart, time 0 stamped at TWIN_EPOCH_NS (2024-01-01T00:00:00Z: a real epoch, as ROS
+tools expect, and a fixed one). Deterministic: running it again gives the same messages.
 
     python scripts/make_bundled_bags.py [--out bags]
 """
@@ -18,7 +19,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from vehicle_roll_sim.bag import Benchmark, write_benchmark_bag  # noqa: E402
+from vehicle_roll_sim.bag import TWIN_EPOCH_NS, Benchmark, write_benchmark_bag  # noqa: E402
 from vehicle_roll_sim.physics.engine import simulate  # noqa: E402
 from vehicle_roll_sim.physics.scenarios import SCENARIOS, make_scenario  # noqa: E402
 from vehicle_roll_sim.vehicle_file import load_vehicle_file  # noqa: E402
@@ -54,7 +55,7 @@ def main() -> int:
         }
         path = write_benchmark_bag(args.out / name,
                                    Benchmark(inputs, result.roll_series(), metadata),
-                                   overwrite=True)
+                                   start_ns=TWIN_EPOCH_NS, overwrite=True)
         print(f"wrote {path} ({inputs.time.size} samples, {inputs.duration:.1f} s)")
     return 0
 

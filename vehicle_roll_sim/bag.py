@@ -12,15 +12,20 @@ Topics of a benchmark bag:
 * ``/benchmark/road_input`` (``vehicle_roll_sim_msgs/msg/RoadInput``)
 * ``/benchmark/roll_state`` (``vehicle_roll_sim_msgs/msg/RollState``)
 
-Every message's header stamp equals its log time. Provenance travels in the bag metadata
-(``custom_data`` of ``metadata.yaml``, also in the MCAP file's ``rosbag2`` metadata record)
-as JSON strings under ``vehicle_roll_sim.<key>``, one per key of :attr:`Benchmark.metadata`
-(``provenance``, ``vehicle_parameters``, ``derived``, ...).
+Every message's header stamp equals its log time: ``start_ns`` + the sample's time, at a
+real epoch as ROS tools expect (not 1970): a CarSim run's timestamp (:func:`run_start_ns`),
+:data:`TWIN_EPOCH_NS` for the bundled twin bags; readers subtract ``start_ns`` (kept in
+the metadata), so a replay still starts the simulation at t = 0. Provenance travels in the
+bag metadata (``custom_data`` of ``metadata.yaml``, also in the MCAP file's ``rosbag2``
+metadata record) as JSON strings under ``vehicle_roll_sim.<key>``, one per key of
+:attr:`Benchmark.metadata` (``provenance``, ``vehicle_parameters``, ``derived``, ...).
 """
 
 from __future__ import annotations
 
+import datetime
 import json
+import time as _time
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -71,6 +76,26 @@ METADATA_PREFIX = "vehicle_roll_sim."
 FORMAT_KEY = f"{METADATA_PREFIX}format"
 START_KEY = f"{METADATA_PREFIX}start_ns"
 FORMAT_VERSION = "benchmark-1"
+
+#: Header stamp of time 0 in the bundled twin bags (scripts/make_bundled_bags.py):
+#: 2024-01-01T00:00:00Z, fixed so that regenerating them gives the same bags.
+TWIN_EPOCH_NS = 1_704_067_200 * 1_000_000_000
+#: A CarSim ``.vs`` "Timestamp": "14:21 on December 13, 2021"
+CARSIM_TIMESTAMP_FORMAT = "%H:%M on %B %d, %Y"
+
+
+def run_start_ns(timestamp: str | None, now_ns: int | None = None) -> int:
+    """Header stamp (ns since the Unix epoch) of time 0 of a bag imported from a CarSim run:
+    the run's ``.vs`` "Timestamp" (CarSim writes the run's local time without a zone; it is
+    taken as UTC), else ``now_ns`` (default: now, the import time)."""
+    if timestamp:
+        try:
+            when = datetime.datetime.strptime(timestamp.strip(), CARSIM_TIMESTAMP_FORMAT)
+        except ValueError:
+            pass
+        else:
+            return int(when.replace(tzinfo=datetime.UTC).timestamp()) * 1_000_000_000
+    return _time.time_ns() if now_ns is None else int(now_ns)
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ The tyre file holds, per wheel (``fl``, ``fr``, ``rl``, ``rr``), the lateral and
 longitudinal carpet in SI units (slip angle in rad, slip ratio 1, loads and forces in N)
 and the friction ratios ``mu_road / mu_ref`` (key ``tyre_tables``), and the suspension
 tables (key ``suspension_tables``: per corner ``spring``, ``damper``, ``jounce_stop``,
-``rebound_stop`` and per axle ``aux_roll``, each ``{x: [...], y: [...]}`` at the wheel in
+``rebound_stop``, ``roll_centre`` and per axle ``aux_roll``, each ``{x: [...], y: [...]}`` at the wheel in
 SI units, or null for a linear element). Either key may be absent.
 """
 
@@ -66,7 +66,7 @@ def tables_from_mapping(data: Mapping[str, Any], *, source: str) -> TyreTables:
 
 
 AXLE_NAMES = ("front", "rear")
-_CORNER_SLOTS = ("spring", "damper", "jounce_stop", "rebound_stop")
+_CORNER_SLOTS = ("spring", "damper", "jounce_stop", "rebound_stop", "roll_centre")
 
 
 def suspension_to_mapping(tables: SuspensionTables) -> dict[str, Any]:
@@ -98,10 +98,12 @@ def suspension_from_mapping(data: Mapping[str, Any], *, source: str) -> Suspensi
             spring=curves("spring", WHEELS), damper=curves("damper", WHEELS),
             jounce_stop=curves("jounce_stop", WHEELS),
             rebound_stop=curves("rebound_stop", WHEELS),
-            aux_roll=curves("aux_roll", AXLE_NAMES), source=str(data.get("source", "")))
+            aux_roll=curves("aux_roll", AXLE_NAMES), source=str(data.get("source", "")),
+            roll_centre=curves("roll_centre", WHEELS))
     except (KeyError, TypeError, ValueError, AttributeError) as err:
         raise ParameterError(f"{source}: not suspension tables (spring, damper, jounce_stop, "
-                             f"rebound_stop per wheel fl, fr, rl, rr and aux_roll per axle, "
+                             f"rebound_stop, roll_centre per wheel fl, fr, rl, rr and aux_roll "
+                             f"per axle, "
                              f"each x and y or null): missing or bad {err}") from err
 
 

@@ -8,7 +8,7 @@ rosbag2_bagfile_information:
       "model": "14dof", "dt_s": 0.002, "scenario": "dlc", "description": "ISO 3888-1
       double lane change", "speed_kmh": 70.0, "vehicle_file": "config/paper_table3.yaml",
       "ignore_before_s": 0.0}'
-    vehicle_roll_sim.start_ns: '0'
+    vehicle_roll_sim.start_ns: '1704067200000000000'
     vehicle_roll_sim.vehicle_parameters: '{"sprung_mass": 1100.0, "unsprung_mass_front":
       40.0, "unsprung_mass_rear": 35.0, "roll_inertia": 825.0, "pitch_inertia": 1800.0,
       "yaw_inertia": 2000.0, "cg_height": 0.5, "cg_to_front_axle": 1.1, "wheelbase":
@@ -24,7 +24,10 @@ rosbag2_bagfile_information:
       1.65, "tyre_longitudinal_curvature": 0.0, "rolling_resistance": 0.012, "steering_ratio":
       16.0, "drag_area": 0.65, "drive_front_share": 1.0, "brake_front_share": 0.65,
       "speed_controller_gain": 2.0, "max_drive_torque": 3000.0, "max_brake_torque":
-      8000.0, "roll_gravity_4dof": 0.0, "lateral_roll_coupling": 0.0}'
+      8000.0, "roll_gravity_4dof": 0.0, "lateral_roll_coupling": 0.0, "toe_jounce_front":
+      0.0, "toe_jounce_rear": 0.0, "camber_jounce_front": 0.0, "camber_jounce_rear":
+      0.0, "tyre_camber_stiffness": 0.0, "solid_axle_front": 0.0, "solid_axle_rear":
+      0.0, "contact_lean_radius": 0.0, "lift_area_front": 0.0, "lift_area_rear": 0.0}'
   duration:
     nanoseconds: 10000000000
   files:
@@ -33,13 +36,13 @@ rosbag2_bagfile_information:
     message_count: 6003
     path: dlc_70kmh.mcap
     starting_time:
-      nanoseconds_since_epoch: 0
+      nanoseconds_since_epoch: 1704067200000000000
   message_count: 6003
   relative_file_paths:
   - dlc_70kmh.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 0
+    nanoseconds_since_epoch: 1704067200000000000
   storage_identifier: mcap
   topics_with_message_count:
   - message_count: 2001

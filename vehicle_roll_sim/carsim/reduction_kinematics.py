@@ -13,6 +13,10 @@ Rules (``docs/carsim.md`` states them with the others):
   deg of inclination, < 0: the force points to the side the top leans), the least-squares
   slope through the origin of the table over loads 0 .. 2 FZ_STATIC (else the whole table),
   mean over the tyres; converted to per rad.
+* ``unsprung_cg_height_<axle>``: ``H_WC(a,s)``, mean of left and right (the unsprung
+  masses' CG at the wheel centre).
+* ``contact_lean_radius``: the mean ``R0`` (the contact point of a leaning wheel: its lowest
+  point, ``(R0 - Fz / k_t) sin(inclination)`` beside the wheel centre).
 
 A keyword that is absent leaves its parameter out (0: none, the vehicle as before); a table
 that cannot be used raises :class:`~vehicle_roll_sim.errors.CarsimError` naming the file, the
@@ -53,7 +57,37 @@ def suspension_kinematics(r: Reduction) -> None:
         for ours, family, what in _KINEMATICS:
             attempt(_jounce_slope, r, f"{ours}_jounce_{axle_name}", family, what, axle)
     attempt(_camber_stiffness, r)
+    attempt(_contact_lean, r)
+    for axle_name, axle in AXLES:
+        attempt(_unsprung_cg_height, r, axle_name, axle)
     aerodynamics(r)
+
+
+def _unsprung_cg_height(r: Reduction, axle_name: str, axle: int) -> None:
+    # CarSim's unsprung masses (M_US_*, the tyre) have their CG at the wheel centre, H_WC
+    # above the ground at design
+    values: list[float] = []
+    inputs: list[dict[str, Any]] = []
+    for side in (1, 2):
+        quantity = r.reducer.scalar("H_WC", (axle, side), LENGTH)
+        values.append(quantity.value)
+        inputs.extend(quantity.inputs)
+    r.put(f"unsprung_cg_height_{axle_name}", mean(values), inputs,
+          f"H_WC({axle},1|2) (wheel-centre height at design; the unsprung mass's CG), mean of "
+          "left and right", "m")
+
+
+def _contact_lean(r: Reduction) -> None:
+    # CarSim's contact point is the lowest point of the leaning wheel: in the C-Class DLC its
+    # lateral offset from the wheel centre equals the wheel-centre height x sin(the wheel's
+    # roll) within 0.01 mm (Yctc_*, Y_*, Z_*, Roll_* channels)
+    if "tyre_unloaded_radius" not in r.params:
+        raise Missing("R0")
+    record = r.provenance["tyre_unloaded_radius"]
+    r.put("contact_lean_radius", r.params["tyre_unloaded_radius"], list(record["inputs"]),
+          "mean over the tyres of R0 (R0 = 0 means RRE): the contact point of a leaning "
+          "wheel is its lowest point, (R0 - Fz / k_t) sin(inclination) beside the wheel "
+          "centre", "m")
 
 
 def _solid_axle(r: Reduction, axle: int) -> bool:

@@ -21,6 +21,10 @@ import") states each rule:
 * Stops: ``F_JNC_STOP`` against the jounce stop's travel ``CMP_JSTOP(jounce)`` (its slope
   and offset), at the wheel ``r_j F``; ``F_REB_STOP`` likewise with ``CMP_RSTOP``.
 * ``MX_AUX(a)``: the auxiliary roll moment against the relative axle roll (must be 0 at 0).
+* Roll-centre migration (independent suspensions, where ``SUSP_LAT`` or ``CAMBER`` is a
+  TABLE): the contact point's outward motion per unit jounce, ``s(q) = -d SUSP_LAT/dq -
+  r_loaded d CAMBER/dq`` (the roll-centre rule's, here at every jounce of the tables), less
+  its value at design: ``s(q) - s(0)``, held at its end values beyond the tables.
 """
 
 from __future__ import annotations
@@ -250,6 +254,52 @@ def _aux(r: Reduction, axle: int) -> Curve | None:
     return curve
 
 
+def _slope_points(fn: _Function) -> tuple[np.ndarray, np.ndarray] | None:
+    """A table function's derivative at its points (None for a linear one)."""
+    if fn.x is None or fn.y is None:
+        return None
+    return fn.x, np.gradient(fn.y, fn.x)
+
+
+def _roll_centre(r: Reduction, axle: int, side: int) -> Curve | None:
+    # pylint: disable=import-outside-toplevel
+    from vehicle_roll_sim.carsim.reduction import _loaded_radius
+    from vehicle_roll_sim.carsim.reduction_kinematics import _solid_axle
+
+    if _solid_axle(r, axle):
+        return None
+    index = (axle, side)
+    try:
+        lateral = _Function(r, "SUSP_LAT", index, LENGTH, LENGTH)
+        camber = _Function(r, "CAMBER", index, LENGTH, ANGLE)
+    except Missing:
+        return None
+    tables = [t for t in (_slope_points(lateral), _slope_points(camber)) if t is not None]
+    if not tables:
+        return None
+    lo = max(float(x[0]) for x, _ in tables)
+    hi = min(float(x[-1]) for x, _ in tables)
+    if not lo < 0.0 < hi:
+        raise CarsimError(f"{r.par.path}: {(lateral if lateral.is_table else camber).where()}"
+                          ": the SUSP_LAT and CAMBER tables must span the design jounce 0")
+    q = np.unique(np.concatenate([x[(x >= lo) & (x <= hi)] for x, _ in tables] + [[0.0]]))
+    radius = _loaded_radius(r.reducer, index).value
+
+    def slope(fn: _Function, points: tuple[np.ndarray, np.ndarray] | None) -> np.ndarray:
+        if points is None:
+            return np.full(q.shape, fn.slope)
+        return np.interp(q, *points)
+
+    outward = (-slope(lateral, _slope_points(lateral))
+               - radius * slope(camber, _slope_points(camber)))
+    migration = outward - float(np.interp(0.0, q, outward))
+    span = float(q[-1] - q[0])
+    q = np.concatenate([[q[0] - span], q, [q[-1] + span]])
+    migration = np.concatenate([[migration[0]], migration, [migration[-1]]])
+    return _curve(r, lateral if lateral.is_table else camber, q, migration,
+                  "roll-centre migration")
+
+
 def suspension_tables(r: Reduction) -> SuspensionTables | None:
     """The run's suspension tables, with the scalars they scale set to their design slopes
     (provenance per scalar); None when every element is linear."""
@@ -257,6 +307,7 @@ def suspension_tables(r: Reduction) -> SuspensionTables | None:
     dampers: list[Curve | None] = []
     jounce: list[Curve | None] = []
     rebound: list[Curve | None] = []
+    roll_centre: list[Curve | None] = []
     for corner, (axle, side) in CORNERS:
         for rule_fn, out, name, unit in ((_spring, springs, "spring_stiffness", "N/m"),
                                          (_damper, dampers, "damping", "N s/m")):
@@ -274,6 +325,7 @@ def suspension_tables(r: Reduction) -> SuspensionTables | None:
                       f"{previous.get('value', float('nan')):.6g})", unit)
         jounce.append(_stop(r, axle, side, "F_JNC_STOP", "CMP_JSTOP"))
         rebound.append(_stop(r, axle, side, "F_REB_STOP", "CMP_RSTOP"))
+        roll_centre.append(_roll_centre(r, axle, side))
     aux = [_aux(r, axle) for _, axle in AXLES]
     if any(c is not None for c in aux) and "roll_stiffness" in r.params:
         slopes = []
@@ -298,7 +350,8 @@ def suspension_tables(r: Reduction) -> SuspensionTables | None:
                   "MX_AUX slope at zero of axle 1 / sum over axles", "1")
     try:
         tables = SuspensionTables(tuple(springs), tuple(dampers), tuple(jounce),
-                                  tuple(rebound), tuple(aux), source=str(r.par.path))
+                                  tuple(rebound), tuple(aux), source=str(r.par.path),
+                                  roll_centre=tuple(roll_centre))
     except ParameterError as err:
         raise CarsimError(f"{r.par.path}: suspension tables: {err}") from err
     return None if tables.empty else tables

@@ -1,7 +1,8 @@
 """``vrs import-carsim PATH --out BAG``: a CarSim run to a benchmark bag.
 
 PATH is a CarSim CSV, a ``.vs`` (with its ``.vsb``) or a run folder. The bag gets the
-inputs, the reference response and the provenance; when the run has a Parsfile, the
+inputs, the reference response and the provenance, stamped from the run's timestamp (the
+``.vs`` "Timestamp", else the import time); when the run has a Parsfile, the
 vehicle parameters read from it are also written to ``BAG/vehicle.yaml`` (a ``sim_node``
 parameter file).
 """
@@ -15,7 +16,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from vehicle_roll_sim.bag import write_benchmark_bag
+from vehicle_roll_sim.bag import run_start_ns, write_benchmark_bag
 from vehicle_roll_sim.carsim import import_carsim
 from vehicle_roll_sim.cli.options import CARSIM_RUN_HELP, add_command, add_json_flag
 from vehicle_roll_sim.errors import BagError
@@ -71,8 +72,10 @@ def run(args: argparse.Namespace) -> int:
         read_parameters=not args.no_par,
         extended_physics=args.extended_physics,
     )
-    bag = write_benchmark_bag(out, benchmark, overwrite=args.overwrite)
     provenance = benchmark.metadata.get("provenance", {})
+    # stamped at the run's timestamp (else now): ROS tools expect a real epoch
+    bag = write_benchmark_bag(out, benchmark, start_ns=run_start_ns(
+        provenance.get("run_timestamp")), overwrite=args.overwrite)
     vehicle_file: Path | None = None
     parameters = benchmark.metadata.get("vehicle_parameters")
     if parameters:

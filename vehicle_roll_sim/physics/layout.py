@@ -157,7 +157,9 @@ K_SOLID_REAR = 60
 K_SUSPENSION_TABLE = 61  # 0: linear suspension; else the suspension block's start in the block
 K_CONTACT_LEAN = 62  # m, free tyre radius for the contact point of a leaning wheel (0: below
 #: the wheel centre): the load acts (R0 - Fz / k_t) sin(inclination) to the side
-K_TYRE = 63  # Magic Formula tyre block
+K_UNSPRUNG_CG_HEIGHT = 63  # 2 (front, rear), m: the unsprung masses' CG height (0: their
+#: lateral inertia reaches the tyres at the roll centre, the paper's model)
+K_TYRE = 65  # Magic Formula tyre block
 N_COEFFICIENTS = K_TYRE + N_TYRE_COEFFICIENTS
 #: A table-tyre vehicle's table block (tyre_table.TyreTables.packed) follows at N_COEFFICIENTS.
 K_TYRE_TABLE = N_COEFFICIENTS

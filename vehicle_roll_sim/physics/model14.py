@@ -18,7 +18,9 @@ Model (body frame, REP 103 axes, small roll and pitch angles):
 * Roll about the roll axis: ``I_xx phi'' = sum y_i F_s,i + m_s h a_y + m_s g h sin(phi)
   + M_aux + M_active`` with h the CG height above the roll axis. Lateral forces reach the
   body at the roll centres; the geometric load transfer ``Fy_axle h_rc / track`` goes to
-  the tyres through the links without deflecting the springs.
+  the tyres through the links without deflecting the springs. With ``unsprung_cg_height_<axle>``
+  h_u the unsprung masses' share ``m_u a_y`` moves load at h_u instead:
+  ``((Fy_axle - m_u a_y) h_rc + m_u a_y h_u) / track``.
 * Anti-roll bar per axle: ``M_aux = -K (phi - phi_axle) - C (phi' - phi_axle')`` with the axle
   roll angle ``(z_uL - z_uR) / track``; it, and the active roll moment of the same axle, react
   on the unsprung masses as a vertical force pair ``-+M / track``.
@@ -130,6 +132,7 @@ from vehicle_roll_sim.physics.layout import (
     K_TYRE_MODEL,
     K_TYRE_STIFFNESS,
     K_TYRE_TABLE,
+    K_UNSPRUNG_CG_HEIGHT,
     K_UNSPRUNG_MASS,
     K_WHEEL_INERTIA,
     K_WHEEL_RADIUS,
@@ -151,7 +154,12 @@ from vehicle_roll_sim.physics.layout import (
     YAW_RATE,
 )
 from vehicle_roll_sim.physics.params import AIR_DENSITY, GRAVITY, VehicleParameters
-from vehicle_roll_sim.physics.suspension_table import aux_roll, corner_force
+from vehicle_roll_sim.physics.suspension_table import (
+    SUSP_ROLL_CENTRE,
+    aux_roll,
+    corner_force,
+    roll_centre_migration,
+)
 from vehicle_roll_sim.physics.tyre import N_TYRE_COEFFICIENTS, tyre_coefficients, tyre_forces
 from vehicle_roll_sim.physics.tyre_table import table_tyre_forces
 
@@ -222,6 +230,8 @@ def coefficients(params: VehicleParameters) -> np.ndarray:
     kc[K_SOLID_FRONT] = p.solid_axle_front
     kc[K_SOLID_REAR] = p.solid_axle_rear
     kc[K_CONTACT_LEAN] = p.contact_lean_radius
+    kc[K_UNSPRUNG_CG_HEIGHT] = p.unsprung_cg_height_front
+    kc[K_UNSPRUNG_CG_HEIGHT + 1] = p.unsprung_cg_height_rear
     if p.tyre_tables is not None:
         kc[K_TYRE_MODEL] = 1.0
         kc = np.concatenate([kc, p.tyre_tables.packed()])
@@ -319,6 +329,10 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
     yaw_moment = 0.0
     fy_front = 0.0
     fy_rear = 0.0
+    fy_0 = 0.0  # each tyre's lateral force in the body frame (FL, FR, RL, RR)
+    fy_1 = 0.0
+    fy_2 = 0.0
+    fy_3 = 0.0
     in_contact = 0
     table_tyres = kc[K_TYRE_MODEL] > 0.5
     lean_radius = kc[K_CONTACT_LEAN]
@@ -405,6 +419,14 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         sum_fx += fx_b
         sum_fy += fy_b
         yaw_moment += xi * fy_b - yi * fx_b
+        if i == 0:
+            fy_0 = fy_b
+        elif i == 1:
+            fy_1 = fy_b
+        elif i == 2:
+            fy_2 = fy_b
+        else:
+            fy_3 = fy_b
         if i < 2:
             fy_front += fy_b
             share = front_share * 0.5
@@ -454,6 +476,17 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
              - kc[K_BAR_DAMPING_REAR] * (phid - phid_axle_r) + m_rear)
     link_f = fy_front * kc[K_ROLL_CENTRE_FRONT] / t_f
     link_r = fy_rear * kc[K_ROLL_CENTRE_REAR] / t_r
+    # the part of each tyre's lateral force that reaches the body through the links
+    through_f = 1.0 if kc[K_UNSPRUNG_CG_HEIGHT] != 0.0 else 0.0
+    through_r = 1.0 if kc[K_UNSPRUNG_CG_HEIGHT + 1] != 0.0 else 0.0
+    mu_f = 0.0
+    mu_r = 0.0
+    if through_f != 0.0 or through_r != 0.0:
+        # the unsprung masses' own lateral inertia acts at their CG, not at the roll centre
+        mu_f = (kc[K_UNSPRUNG_MASS] + kc[K_UNSPRUNG_MASS + 1]) * a_y * through_f
+        mu_r = (kc[K_UNSPRUNG_MASS + 2] + kc[K_UNSPRUNG_MASS + 3]) * a_y * through_r
+        link_f += mu_f * (kc[K_UNSPRUNG_CG_HEIGHT] - kc[K_ROLL_CENTRE_FRONT]) / t_f
+        link_r += mu_r * (kc[K_UNSPRUNG_CG_HEIGHT + 1] - kc[K_ROLL_CENTRE_REAR]) / t_r
     for i in range(4):
         xi = kc[K_CORNER_X + i]
         yi = kc[K_CORNER_Y + i]
@@ -476,6 +509,29 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         else:
             bar_force = (lean_rear - bar_r) / t_r if left else (bar_r - lean_rear) / t_r
             link_force = link_r if left else -link_r
+        if susp > 0 and kc[susp + SUSP_ROLL_CENTRE + i] > 0.0:
+            # roll-centre migration: the wheel's own jacking force, its link force times the
+            # contact's outward motion per jounce at this jounce (2 h_rc / track at design
+            # plus the migration), in place of its share of the axle's at design
+            if i < 2:
+                own = fy_0 if left else fy_1
+                axle_fy = fy_front - mu_f
+                ratio = 2.0 * kc[K_ROLL_CENTRE_FRONT] / t_f
+                through = through_f
+            else:
+                own = fy_2 if left else fy_3
+                axle_fy = fy_rear - mu_r
+                ratio = 2.0 * kc[K_ROLL_CENTRE_REAR] / t_r
+                through = through_r
+            own -= kc[K_UNSPRUNG_MASS + i] * a_y * through
+            jack = (own * (ratio + roll_centre_migration(kc, susp, i, deflection))
+                    - 0.5 * axle_fy * ratio)
+            if not left:
+                jack = -jack
+            link_force += jack
+            heave_force -= jack
+            roll_moment -= yi * jack
+            pitch_moment += xi * jack
         tyre_force = ch[CH_NORMAL_FORCE + i] - kc[K_STATIC_LOAD + i]
         acc[UNSPRUNG_VELOCITY + i] = ((tyre_force - f_s + bar_force + link_force)
                                       / kc[K_UNSPRUNG_MASS + i])

@@ -245,6 +245,17 @@ class VehicleParameters:
                                     "(solid axle); 0: below the wheel centre (the paper's "
                                     "model)", 0.0, 5.0, carsim="R0 (mean over the tyres)",
                                     source="0: none")
+    unsprung_cg_height_front: float = _p(0.0, "m", "height above the ground of the front "
+                                         "unsprung masses' CG: their lateral inertia m_u a_y "
+                                         "acts there and moves load across the axle directly "
+                                         "(m_u a_y h_u / track); the rest of the tyres' "
+                                         "lateral force reaches the body at the roll centre. "
+                                         "0: all of it at the roll centre (the paper's "
+                                         "model)", 0.0, 5.0, carsim="H_WC(1,s) (mean)",
+                                         source="0: at the roll centre")
+    unsprung_cg_height_rear: float = _p(0.0, "m", "the same for the rear unsprung masses",
+                                        0.0, 5.0, carsim="H_WC(2,s) (mean)",
+                                        source="0: at the roll centre")
     # --- aerodynamic lift (14-DOF; 0 = none) ------------------------------------------------
     lift_area_front: float = _p(0.0, "m^2", "aerodynamic lift of the front axle: lift "
                                 "coefficient times area, the force 0.5 rho ClA u^2 acts up on "

@@ -21,6 +21,12 @@ Rules:
   that damper's whole curve. A curve that is exactly linear gives the scalar model.
 * The spring curve is the wheel force less the static preload (0 at 0 deflection), so the
   zero state stays the equilibrium; the damper and auxiliary curves pass through 0.
+* The roll-centre migration of a corner is the change, from design, of the contact
+  point's outward motion per unit jounce (m/m, 0 at 0; absolute, not scaled): a lateral
+  tyre force ``Fy`` reaching the body through the links pushes the wheel against the body
+  by ``Fy`` times the contact's outward motion per jounce (the jacking force), which at
+  design is ``2 h_rc / track`` (the axle's roll-centre height ``h_rc``) and moves with the
+  corner's jounce by this curve.
 * Stops are absolute forces (not scaled): the jounce stop acts only beyond its gap (the
   largest deflection with no force, :func:`stop_gap`), pushing the body up (> 0); the
   rebound stop only below its gap, pulling it down (< 0).
@@ -43,7 +49,7 @@ from vehicle_roll_sim.errors import ParameterError
 
 #: Header of the suspension block: per corner the offsets (from the block start, 0 = none)
 #: of the spring, damper, jounce-stop and rebound-stop curves, per axle the auxiliary roll
-#: curve, then per corner the gaps of the two stops.
+#: curve, then per corner the gaps of the two stops and the roll-centre migration curve.
 SUSP_SPRING = 0  # 4
 SUSP_DAMPER = 4  # 4
 SUSP_JOUNCE_STOP = 8  # 4
@@ -51,7 +57,8 @@ SUSP_REBOUND_STOP = 12  # 4
 SUSP_AUX = 16  # 2 (front, rear)
 SUSP_JOUNCE_GAP = 18  # 4, m
 SUSP_REBOUND_GAP = 22  # 4, m
-SUSP_HEADER = 26
+SUSP_ROLL_CENTRE = 26  # 4: the roll-centre migration curves
+SUSP_HEADER = 30
 
 
 @dataclass(frozen=True)
@@ -157,8 +164,9 @@ class SuspensionTables:
     ``spring``: wheel force less the static preload (N) against deflection (m);
     ``damper``: wheel force (N) against deflection rate (m/s); ``jounce_stop`` /
     ``rebound_stop``: wheel force (N) against deflection (m); ``aux_roll``: roll moment
-    (N m) against the body's roll relative to the axle (rad). ``None`` in a slot keeps that
-    element linear (its scalar parameter).
+    (N m) against the body's roll relative to the axle (rad); ``roll_centre``: the change
+    of the contact point's outward motion per unit jounce (1) against deflection (m), 0 at
+    0. ``None`` in a slot keeps that element linear (its scalar parameter; no migration).
     """
 
     spring: tuple[Curve | None, ...] = (None,) * 4
@@ -167,9 +175,10 @@ class SuspensionTables:
     rebound_stop: tuple[Curve | None, ...] = (None,) * 4
     aux_roll: tuple[Curve | None, ...] = (None, None)
     source: str = ""
+    roll_centre: tuple[Curve | None, ...] = (None,) * 4
 
     def __post_init__(self) -> None:
-        for name in ("spring", "damper", "jounce_stop", "rebound_stop"):
+        for name in ("spring", "damper", "jounce_stop", "rebound_stop", "roll_centre"):
             object.__setattr__(self, name, _optional4(getattr(self, name), name))
         if len(self.aux_roll) != 2:
             raise ParameterError("suspension tables: aux_roll needs one entry per axle "
@@ -186,6 +195,10 @@ class SuspensionTables:
                 if name != "damper" and abs(curve(0.0)) > 1e-6 * max(map(abs, curve.y)):
                     raise ParameterError(f"suspension table {name}[{i}]: must be 0 at the "
                                          f"design point (got {curve(0.0):g})")
+        for i, curve in enumerate(self.roll_centre):
+            if curve is not None and abs(curve(0.0)) > 1e-9:
+                raise ParameterError(f"suspension table roll_centre[{i}]: must be 0 at the "
+                                     f"design point (got {curve(0.0):g})")
         for name, jounce in (("jounce_stop", True), ("rebound_stop", False)):
             for curve in getattr(self, name):
                 if curve is not None:
@@ -194,7 +207,8 @@ class SuspensionTables:
     @property
     def empty(self) -> bool:
         return all(c is None for c in (*self.spring, *self.damper, *self.jounce_stop,
-                                       *self.rebound_stop, *self.aux_roll))
+                                       *self.rebound_stop, *self.aux_roll,
+                                       *self.roll_centre))
 
     def design_slopes(self) -> dict[str, list[float | None]]:
         """Each scaled curve's slope at design (what the importer sets the scalars to)."""
@@ -209,7 +223,8 @@ class SuspensionTables:
         slots = ((self.spring, SUSP_SPRING, True), (self.damper, SUSP_DAMPER, True),
                  (self.jounce_stop, SUSP_JOUNCE_STOP, False),
                  (self.rebound_stop, SUSP_REBOUND_STOP, False),
-                 (self.aux_roll, SUSP_AUX, True))
+                 (self.aux_roll, SUSP_AUX, True),
+                 (self.roll_centre, SUSP_ROLL_CENTRE, False))
         for curves, slot, normalised in slots:
             for i, curve in enumerate(curves):
                 if curve is None:
@@ -287,3 +302,14 @@ def aux_roll(tb: np.ndarray, start: int, axle: int, relative_roll: float) -> flo
     if o > 0:
         return _curve_value(tb, start + o, relative_roll)
     return relative_roll
+
+
+@nb.njit(cache=True, inline="always")
+def roll_centre_migration(tb: np.ndarray, start: int, corner: int, deflection: float) -> float:
+    """The corner's change of outward contact motion per unit jounce at ``deflection``; 0
+    without a curve."""
+    o = int(tb[start + SUSP_ROLL_CENTRE + corner])
+    if o > 0:
+        return _curve_value(tb, start + o, deflection)
+    return 0.0
+

@@ -191,9 +191,12 @@ def write_results(
         f"{run.generations} generations, {run.evaluations} designs evaluated",
         "tuned: " + ", ".join(run.setup.names),
     ])
-    selected = run.setup.parameters(run.selected_design).as_dict()
-    write_vehicle_file(out / SELECTED_NAME, selected,
-                       settings={"model": run.setup.model, "dt": run.setup.dt}, header=header)
+    chosen = run.setup.parameters(run.selected_design)
+    # a table vehicle keeps its tables (written beside selected.yaml and named by it)
+    write_vehicle_file(out / SELECTED_NAME, chosen.as_dict(),
+                       settings={"model": run.setup.model, "dt": run.setup.dt}, header=header,
+                       tyre_tables=chosen.tyre_tables,
+                       suspension_tables=chosen.suspension_tables)
     result = summary(run, out_dir=out, benchmark_sources=benchmark_sources,
                      config_source=config_source)
     if plots:
