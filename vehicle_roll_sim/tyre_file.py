@@ -7,8 +7,8 @@ The tyre file holds, per wheel (``fl``, ``fr``, ``rl``, ``rr``), the lateral and
 longitudinal carpet in SI units (slip angle in rad, slip ratio 1, loads and forces in N)
 and the friction ratios ``mu_road / mu_ref`` (key ``tyre_tables``), and the suspension
 tables (key ``suspension_tables``: per corner ``spring``, ``damper``, ``jounce_stop``,
-``rebound_stop``, ``roll_centre`` and per axle ``aux_roll``, each ``{x: [...], y: [...]}`` at the wheel in
-SI units, or null for a linear element). Either key may be absent.
+``rebound_stop``, ``roll_centre`` and per axle ``aux_roll``, each ``{x: [...], y: [...]}``
+at the wheel in SI units, or null for a linear element). Either key may be absent.
 """
 
 from __future__ import annotations

@@ -24,7 +24,8 @@ import") states each rule:
 * Roll-centre migration (independent suspensions, where ``SUSP_LAT`` or ``CAMBER`` is a
   TABLE): the contact point's outward motion per unit jounce, ``s(q) = -d SUSP_LAT/dq -
   r_loaded d CAMBER/dq`` (the roll-centre rule's, here at every jounce of the tables), less
-  its value at design: ``s(q) - s(0)``, held at its end values beyond the tables.
+  its value at design: ``s(q) - s(0)``, on a uniform grid at the tables' finest spacing,
+  held at its end values beyond the tables.
 """
 
 from __future__ import annotations
@@ -293,9 +294,16 @@ def _roll_centre(r: Reduction, axle: int, side: int) -> Curve | None:
     outward = (-slope(lateral, _slope_points(lateral))
                - radius * slope(camber, _slope_points(camber)))
     migration = outward - float(np.interp(0.0, q, outward))
-    span = float(q[-1] - q[0])
-    q = np.concatenate([[q[0] - span], q, [q[-1] + span]])
-    migration = np.concatenate([[migration[0]], migration, [migration[-1]]])
+    # on a uniform grid (the kernel indexes it directly) at the finest table spacing, one
+    # step beyond each end holding the end value (held, not extrapolated)
+    step = float(np.min(np.diff(q)))
+    n = int(round((hi - lo) / step))
+    grid = np.linspace(lo, hi, max(n, 2) + 1)
+    step = float(grid[1] - grid[0])
+    values = np.interp(grid, q, migration)
+    values -= float(np.interp(0.0, grid, values))
+    q = np.concatenate([[grid[0] - step], grid, [grid[-1] + step]])
+    migration = np.concatenate([[values[0]], values, [values[-1]]])
     return _curve(r, lateral if lateral.is_table else camber, q, migration,
                   "roll-centre migration")
 

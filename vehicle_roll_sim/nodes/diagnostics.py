@@ -19,8 +19,8 @@ text):
   advancing ``/clock``.
 
 The level is WARN while something is wrong in the last period (inputs or outputs
-dropped, a lockstep timeout, realtime falling behind, no ``/clock``), else OK; the message
-says what.
+dropped, a lockstep timeout, realtime falling behind the wall clock (unless an outside
+``/clock`` paces it), no ``/clock``), else OK; the message says what.
 """
 
 from __future__ import annotations
@@ -54,6 +54,7 @@ class SimStats:
     resets: int = 0
     last_reset: str = "none"
     waiting_for_clock: bool = False
+    outside_clock: bool = False  # paced by someone else's /clock: no "behind real time"
     sim_ns: int = 0
     _last_stamp: int | None = None
     _window: tuple[float, int, dict[str, int]] = field(default_factory=lambda: (0.0, 0, {}))
@@ -109,7 +110,8 @@ class Diagnostics:
                     if counts[k] > counts_then.get(k, 0)]
         if stats.waiting_for_clock:
             problems.append("use_sim_time: waiting for /clock")
-        elif stats.mode == "realtime" and stats.published and rtf < REALTIME_BEHIND:
+        elif (stats.mode == "realtime" and not stats.outside_clock and stats.published
+              and rtf < REALTIME_BEHIND):
             problems.append(f"behind real time (factor {rtf:.2f})")
         values = {
             "mode": stats.mode, "model": stats.model, "real_time_factor": f"{rtf:.3f}",

@@ -280,6 +280,7 @@ class SimNode(Node):
                        self.get_logger())
             if self._realtime is not None and self.get_parameter("use_sim_time").value
             and not publish_clock else None)
+        self.stats.outside_clock = self._clock_watch is not None
         if self._lockstep is not None:
             self.create_timer(DRAIN_PERIOD_S, self._lockstep.drain)
         elif self._clock_watch is not None:

@@ -29,9 +29,8 @@ Model (body frame, REP 103 axes, small roll and pitch angles):
 * Tyre vertical: ``Fz = max(0, Fz_static + k_t (z_road - z_u))`` (lift-off allowed).
 * Leaning wheels (``contact_lean_radius`` R > 0): a wheel inclined to the road by gamma
   touches it at its lowest point, ``(R - Fz / k_t) sin(gamma)`` beside the wheel centre, so
-  its load is also a roll moment ``Fz (R - Fz / k_t) sin(gamma)`` on what the wheel leans
-  with: the body (independent suspension) or its solid axle (a vertical force pair on the
-  two wheels).
+  its load is also a roll moment ``Fz (R - Fz / k_t) sin(gamma)`` on the body
+  (independent suspensions; not on a solid axle's wheels).
 * Wheel spin: ``J dw/dt = T_drive/brake - R Fx - rolling resistance``. Slips:
   ``kappa = (w R - v_long) / max(|v_long|, V_LOW)``, ``alpha = -atan(v_lat / max(|v_long|,
   V_LOW))`` (the floor keeps both finite through standstill).
@@ -337,8 +336,6 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
     table_tyres = kc[K_TYRE_MODEL] > 0.5
     lean_radius = kc[K_CONTACT_LEAN]
     lean_body = 0.0  # roll moment of the leaning wheels' loads on the body, N m
-    lean_front = 0.0  # the same on a solid axle
-    lean_rear = 0.0
     for i in range(4):
         xi = kc[K_CORNER_X + i]
         yi = kc[K_CORNER_Y + i]
@@ -403,17 +400,11 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
                 camber = camber_slope * jounce
                 gamma = phi - camber if left else phi + camber
             fy -= kc[K_CAMBER_THRUST] * fz * gamma
-            if lean_radius != 0.0:
+            if lean_radius != 0.0 and not solid:
                 # the contact point of a leaning wheel: its lowest point, r_loaded sin(gamma)
-                # to the left of the wheel centre; the load there is a moment about +x on
-                # what the wheel leans with
-                lean = fz * (lean_radius - fz / kc[K_TYRE_STIFFNESS]) * math.sin(gamma)
-                if not solid:
-                    lean_body += lean
-                elif i < 2:
-                    lean_front += lean
-                else:
-                    lean_rear += lean
+                # to the left of the wheel centre; the load there is a roll moment about +x
+                # on the body the wheel's links hold
+                lean_body += fz * (lean_radius - fz / kc[K_TYRE_STIFFNESS]) * math.sin(gamma)
         fx_b = fx * cd - fy * sd
         fy_b = fx * sd + fy * cd
         sum_fx += fx_b
@@ -504,10 +495,10 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         pitch_moment -= xi * f_s
         left = i == 0 or i == 2
         if i < 2:
-            bar_force = (lean_front - bar_f) / t_f if left else (bar_f - lean_front) / t_f
+            bar_force = -bar_f / t_f if left else bar_f / t_f
             link_force = link_f if left else -link_f
         else:
-            bar_force = (lean_rear - bar_r) / t_r if left else (bar_r - lean_rear) / t_r
+            bar_force = -bar_r / t_r if left else bar_r / t_r
             link_force = link_r if left else -link_r
         if susp > 0 and kc[susp + SUSP_ROLL_CENTRE + i] > 0.0:
             # roll-centre migration: the wheel's own jacking force, its link force times the

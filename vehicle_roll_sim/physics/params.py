@@ -241,10 +241,9 @@ class VehicleParameters:
                                     "leaning wheel: the tyre's load acts (R - Fz / k_t) "
                                     "sin(inclination to the road) beside the wheel centre, "
                                     "toward the side the wheel's bottom leans, a roll moment "
-                                    "on the body (independent suspension) or on the axle "
-                                    "(solid axle); 0: below the wheel centre (the paper's "
-                                    "model)", 0.0, 5.0, carsim="R0 (mean over the tyres)",
-                                    source="0: none")
+                                    "on the body (independent suspensions only); 0: below "
+                                    "the wheel centre (the paper's model)", 0.0, 5.0,
+                                    carsim="R0 (mean over the tyres)", source="0: none")
     unsprung_cg_height_front: float = _p(0.0, "m", "height above the ground of the front "
                                          "unsprung masses' CG: their lateral inertia m_u a_y "
                                          "acts there and moves load across the axle directly "

@@ -1,0 +1,225 @@
+"""Lateral load transfer terms of the 14-DOF model (issue 11, CarSim fidelity): the contact
+point of a leaning wheel, the unsprung masses' own CG height and the roll-centre migration,
+each against its analytic value at a chosen state; their CarSim rules on the C-Class; and the
+extended C-Class DLC's fidelity with them.
+
+Each term is 0 (off) by default, so the paper's vehicle is unchanged (test_paper_pins.py).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.interpolate import CubicSpline
+
+from vehicle_roll_sim.carsim.reduction import read_vehicle_parameters
+from vehicle_roll_sim.physics import model14
+from vehicle_roll_sim.physics.layout import (
+    CH_LATERAL_ACCELERATION,
+    CH_LATERAL_FORCE,
+    CH_NORMAL_FORCE,
+    HEAVE_RATE,
+    IN_TARGET_SPEED,
+    LATERAL_SPEED,
+    LONGITUDINAL_SPEED,
+    N_CHANNELS,
+    N_INPUTS,
+    N_STATES,
+    PITCH_RATE,
+    ROLL_ANGLE,
+    ROLL_RATE,
+    UNSPRUNG_POSITION,
+    UNSPRUNG_VELOCITY,
+    WHEEL_SPEED,
+)
+from vehicle_roll_sim.physics.params import VehicleParameters
+from vehicle_roll_sim.physics.suspension_table import Curve, SuspensionTables
+
+SPEED = 20.0
+CARSIM = Path(__file__).resolve().parents[2] / "shared" / "carsim"
+CCLASS = CARSIM / "vsb64_dlc120_cclass"
+PICKUP = CARSIM / "twist_road_6kmh_pickup"
+needs_carsim = pytest.mark.skipif(not CCLASS.is_dir(), reason="no ../shared/carsim")
+
+
+def _evaluate(params: VehicleParameters, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Accelerations and channels at ``state``; the road-wheel angles given as 0."""
+    kc = model14.coefficients(params)
+    u_in = np.zeros(N_INPUTS)
+    u_in[IN_TARGET_SPEED] = SPEED
+    acc = np.zeros(N_STATES)
+    ch = np.zeros(N_CHANNELS)
+    model14.evaluate(kc, state, u_in, acc, np.zeros(4), np.zeros(4), np.zeros(4), ch)
+    return acc, ch
+
+
+def _state(params: VehicleParameters, *, roll: float = 0.0, lateral_speed: float = 0.0,
+           jounce: tuple[float, ...] = (0.0,) * 4) -> np.ndarray:
+    x = np.zeros(N_STATES)
+    x[LONGITUDINAL_SPEED] = SPEED
+    x[LATERAL_SPEED] = lateral_speed
+    x[WHEEL_SPEED:WHEEL_SPEED + 4] = SPEED / params.wheel_radius
+    x[ROLL_ANGLE] = roll
+    x[UNSPRUNG_POSITION:UNSPRUNG_POSITION + 4] = jounce
+    return x
+
+
+def test_leaning_wheel_load_is_a_roll_moment_on_the_body() -> None:
+    base = VehicleParameters(tyre_vertical_stiffness=250_000.0)
+    radius = 0.33
+    lean = base.replace(contact_lean_radius=radius)
+    phi = math.radians(3.0)
+    # the body rolled left side up, wheels on the road (no camber change: inclination phi)
+    x = _state(base, roll=phi, jounce=(0.004, -0.006, 0.002, -0.003))
+    acc0, ch = _evaluate(base, x)
+    acc1, ch1 = _evaluate(lean, x)
+    fz = ch[CH_NORMAL_FORCE:CH_NORMAL_FORCE + 4]
+    np.testing.assert_array_equal(fz, ch1[CH_NORMAL_FORCE:CH_NORMAL_FORCE + 4])
+    moment = float(np.sum(fz * (radius - fz / 250_000.0)) * math.sin(phi))
+    # the paper's roll equation (no coupling): I phi'' gains the moment, nothing else moves
+    assert (acc1[ROLL_RATE] - acc0[ROLL_RATE]) * base.roll_inertia == pytest.approx(
+        moment, rel=1e-9)
+    for k in (HEAVE_RATE, PITCH_RATE):
+        assert acc1[k] == acc0[k]
+    np.testing.assert_array_equal(acc1[UNSPRUNG_VELOCITY:UNSPRUNG_VELOCITY + 4],
+                                  acc0[UNSPRUNG_VELOCITY:UNSPRUNG_VELOCITY + 4])
+    # a solid axle's wheels are left out: only the front loads count
+    solid = lean.replace(solid_axle_rear=1.0)
+    acc2, _ = _evaluate(solid, x)
+    front = float(np.sum(fz[:2] * (radius - fz[:2] / 250_000.0)) * math.sin(phi))
+    assert (acc2[ROLL_RATE] - acc0[ROLL_RATE]) * base.roll_inertia == pytest.approx(
+        front, rel=1e-9)
+
+
+def test_unsprung_inertia_moves_load_at_its_cg_height() -> None:
+    base = VehicleParameters()
+    high = base.replace(unsprung_cg_height_front=0.31, unsprung_cg_height_rear=0.29)
+    x = _state(base, lateral_speed=0.6)  # a side slip: every tyre pushes the same way
+    acc0, ch = _evaluate(base, x)
+    acc1, _ = _evaluate(high, x)
+    a_y = ch[CH_LATERAL_ACCELERATION]
+    assert abs(a_y) > 1.0
+    for axle, (h_u, h_rc, track, m_u) in enumerate((
+            (0.31, base.roll_centre_height_front, base.track_front, base.unsprung_mass_front),
+            (0.29, base.roll_centre_height_rear, base.track_rear, base.unsprung_mass_rear))):
+        # the axle's unsprung inertia m_u a_y moves load at h_u instead of h_rc
+        transfer = 2.0 * m_u * a_y * (h_u - h_rc) / track
+        left, right = UNSPRUNG_VELOCITY + 2 * axle, UNSPRUNG_VELOCITY + 2 * axle + 1
+        assert (acc1[left] - acc0[left]) * m_u == pytest.approx(transfer, rel=1e-9)
+        assert (acc1[right] - acc0[right]) * m_u == pytest.approx(-transfer, rel=1e-9)
+    # the body's own equations do not see it
+    for k in (ROLL_RATE, HEAVE_RATE, PITCH_RATE):
+        assert acc1[k] == acc0[k]
+
+
+def test_roll_centre_migration_is_each_wheels_own_jacking_force() -> None:
+    # migration: the outward contact motion per jounce falls by 2 per m of jounce
+    migration = Curve.from_arrays([-0.1, 0.0, 0.1], [0.2, 0.0, -0.2])
+    zero = Curve.from_arrays([-0.1, 0.1], [0.0, 0.0])
+    base = VehicleParameters(roll_centre_height_front=0.05, roll_centre_height_rear=0.12)
+    jounce = (-0.02, 0.03, -0.01, 0.025)
+    x = _state(base, lateral_speed=0.6, jounce=jounce)
+    acc0, ch = _evaluate(base, x)
+    fy = ch[CH_LATERAL_FORCE:CH_LATERAL_FORCE + 4]  # the body frame: no steer
+    kc = model14.coefficients(base)
+    y = kc[model14.K_CORNER_Y:model14.K_CORNER_Y + 4]
+    xs = kc[model14.K_CORNER_X:model14.K_CORNER_X + 4]
+    for curve, slope in ((zero, 0.0), (migration, -2.0)):
+        tables = SuspensionTables(roll_centre=(curve,) * 4)
+        acc1, _ = _evaluate(base.with_suspension_tables(tables), x)
+        jack = np.zeros(4)
+        for axle, (h_rc, track) in enumerate(((0.05, base.track_front),
+                                              (0.12, base.track_rear))):
+            s0 = 2.0 * h_rc / track
+            pair = fy[2 * axle] + fy[2 * axle + 1]
+            for side, sign in ((0, 1.0), (1, -1.0)):
+                i = 2 * axle + side
+                own = fy[i] * (s0 + slope * jounce[i])
+                jack[i] = sign * (own - 0.5 * pair * s0)
+        m_u = np.array([base.unsprung_mass_front] * 2 + [base.unsprung_mass_rear] * 2)
+        np.testing.assert_allclose(
+            (acc1[UNSPRUNG_VELOCITY:UNSPRUNG_VELOCITY + 4]
+             - acc0[UNSPRUNG_VELOCITY:UNSPRUNG_VELOCITY + 4]) * m_u, jack, rtol=1e-9)
+        # the body takes the reaction: down by the sum, its roll and pitch moments
+        assert (acc1[HEAVE_RATE] - acc0[HEAVE_RATE]) * base.sprung_mass == pytest.approx(
+            -float(np.sum(jack)), rel=1e-9)
+        assert (acc1[ROLL_RATE] - acc0[ROLL_RATE]) * base.roll_inertia == pytest.approx(
+            -float(np.sum(y * jack)), rel=1e-9)
+        assert (acc1[PITCH_RATE] - acc0[PITCH_RATE]) * base.pitch_inertia == pytest.approx(
+            float(np.sum(xs * jack)), rel=1e-9)
+
+
+def test_migration_curve_must_be_zero_at_design() -> None:
+    from vehicle_roll_sim.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="roll_centre"):
+        SuspensionTables(roll_centre=(Curve.from_arrays([-0.1, 0.1], [0.1, 0.1]),) * 4)
+
+
+@needs_carsim
+def test_carsim_rules_on_the_c_class_and_the_pickup() -> None:
+    vehicle = read_vehicle_parameters(CCLASS / "LastRun_echo.par", extended=True)
+    p = vehicle.parameters
+    assert p["contact_lean_radius"] == pytest.approx(0.334)  # R0
+    assert p["unsprung_cg_height_front"] == pytest.approx(0.325)  # H_WC
+    assert p["unsprung_cg_height_rear"] == pytest.approx(0.325)
+    tables = vehicle.suspension_tables
+    assert tables is not None
+    # the front left migration from the rows of SUSP_LAT(1,1) and CAMBER(1,1) (mm, mm, deg)
+    q = np.arange(-70.0, 71.0, 10.0)
+    lateral = CubicSpline(q, [2.81522, 1.82386, 1.03219, 0.437944, 0.039162, -0.165848,
+                              -0.178513, 0, 0.368777, 0.927155, 1.67473, 2.61133, 3.73709,
+                              5.05237, 6.55783], bc_type="natural")
+    camber = CubicSpline(q, [1.16282, 0.958695, 0.76676, 0.58725, 0.42045, 0.266701,
+                             0.126399, 0, -0.111976, -0.208942, -0.290231, -0.355097,
+                             -0.402697, -0.432083, -0.442184], bc_type="natural")
+    radius = 0.334 - 4705.365469 / p["tyre_vertical_stiffness"]  # R0 - FZ_STATIC / k_t
+
+    def outward(mm: float) -> float:
+        return float(-lateral(mm, 1) - radius * 1000.0 * math.radians(camber(mm, 1)))
+
+    curve = tables.roll_centre[0]
+    assert curve is not None and curve(0.0) == 0.0
+    for mm in (-40.0, -20.0, 20.0, 40.0):
+        assert curve(mm / 1000.0) == pytest.approx(outward(mm) - outward(0.0), abs=3e-3)
+    # the front roll centre goes below the ground on the outer wheel at 40 mm of jounce
+    s0 = 2.0 * p["roll_centre_height_front"] / p["track_front"]
+    assert s0 + curve(0.04) < 0.0 < s0 + curve(-0.04)
+    # solid axles: no migration curves
+    pickup = read_vehicle_parameters(PICKUP / "LastRun_echo.par", extended=True)
+    assert pickup.suspension_tables is not None
+    assert pickup.suspension_tables.roll_centre == (None,) * 4
+    # the default import has none of it
+    default = read_vehicle_parameters(CCLASS / "LastRun_echo.par").parameters
+    assert "contact_lean_radius" not in default and "unsprung_cg_height_front" not in default
+
+
+@needs_carsim
+def test_extended_cclass_dlc_load_transfer_and_roll() -> None:
+    from vehicle_roll_sim.validation import prepare_run, validate_run
+
+    run = prepare_run(CCLASS, extended_physics=True)
+    metrics = validate_run(run).metrics
+    assert metrics is not None
+    roll = metrics.as_dict()["roll"]
+    # before these terms: 6.3 % of the peak, peak ratio 0.876
+    assert roll["error_pct_of_peak"] < 4.6
+    assert roll["correlation"] > 0.996
+    assert 0.97 < roll["peak_ratio"] < 1.02
+
+
+def test_migration_curves_round_trip_through_the_vehicle_file(tmp_path: Path) -> None:
+    from vehicle_roll_sim.physics.params import PARAMETER_NAMES
+    from vehicle_roll_sim.vehicle_file import load_vehicle_file, write_vehicle_file
+
+    curve = Curve.from_arrays([-0.1, 0.0, 0.1], [0.2, 0.0, -0.2])
+    tables = SuspensionTables(roll_centre=(curve, curve, None, None), source="hand")
+    values = VehicleParameters(contact_lean_radius=0.33, unsprung_cg_height_rear=0.3).as_dict()
+    path = write_vehicle_file(tmp_path / "vehicle.yaml", values, known=PARAMETER_NAMES,
+                              suspension_tables=tables)
+    loaded = load_vehicle_file(path)
+    assert loaded.suspension_tables == tables
+    assert loaded.contact_lean_radius == 0.33 and loaded.unsprung_cg_height_rear == 0.3
