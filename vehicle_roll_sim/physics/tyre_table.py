@@ -315,11 +315,14 @@ def table_tyre_forces(tb: np.ndarray, start: int, wheel: int, fz: float, slip_ra
     jx0, jx1, wx0, wx1 = _load_weights(tb, o_x, fz)
     alpha_peak = r_y * _peak_slip_at(tb, o_y, jy0, jy1, wy1)
     kappa_peak = r_x * _peak_slip_at(tb, o_x, jx0, jx1, wx1)
-    s_kx = _first_positive_slip(tb, o_x)
-    k_x = _carpet_force_at(tb, o_x, jx0, jx1, wx0, wx1, s_kx) / s_kx
     s_x = slip_ratio / kappa_peak
     s_y = slip_angle / alpha_peak
     s = math.sqrt(s_x * s_x + s_y * s_y)
+    if s < 1e-9 or abs(slip_ratio) <= 1e-9:
+        s_kx = _first_positive_slip(tb, o_x)
+        k_x = _carpet_force_at(tb, o_x, jx0, jx1, wx0, wx1, s_kx) / s_kx
+    else:
+        k_x = 0.0  # not needed: the secant Fx / slip_ratio is the slope
     if s < 1e-9:
         s_ky = _first_positive_slip(tb, o_y)
         k_y = _carpet_force_at(tb, o_y, jy0, jy1, wy0, wy1, s_ky) / s_ky
