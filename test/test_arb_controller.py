@@ -89,8 +89,12 @@ def test_constant_moment_over_dds(ros_domain_id: int, node_log_dir: Path) -> Non
         states = rt.collect(RollState, "roll_state", QOS)
         arb = rt.node.create_publisher(AntiRollBarCommand, "arb_command", QOS)
         driver = rt.node.create_publisher(DriverInput, "driver_input", QOS)
+        # both ways matched: sim_node hears our inputs and we hear its roll_state from the
+        # first sample on
         rt.wait_for(lambda: arb.get_subscription_count() > 0
-                    and driver.get_subscription_count() > 0, 15.0, "sim_node's subscriptions")
+                    and driver.get_subscription_count() > 0
+                    and rt.node.count_publishers("roll_state") > 0, 15.0,
+                    "sim_node's subscriptions and its roll_state publisher")
         command = AntiRollBarCommand(roll_moment_front=0.6 * MOMENT,
                                      roll_moment_rear=0.4 * MOMENT)
         arb.publish(command)  # before the run: in force from its first sample on
