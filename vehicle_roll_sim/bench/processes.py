@@ -169,6 +169,12 @@ def _default_name(command: Sequence[str]) -> str:
     return Path(command[0]).name
 
 
+def _default_sigint() -> None:
+    """In the child: SIGINT back to its default, so a node started from a shell that ignores
+    it (a background job without job control) still stops on Ctrl-C like in a terminal."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @dataclass
 class NodeProcess:
     """A node process started by :meth:`start`, logging to :attr:`log_path`.
@@ -197,7 +203,8 @@ class NodeProcess:
         with open(log_path, "wb") as log:
             process = subprocess.Popen(
                 list(command), stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
-                env=environment, cwd=cwd or REPO_ROOT, start_new_session=True)
+                env=environment, cwd=cwd or REPO_ROOT, start_new_session=True,
+                preexec_fn=_default_sigint)
         return cls(name, list(command), process, log_path)
 
     @classmethod

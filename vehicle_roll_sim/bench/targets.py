@@ -61,7 +61,8 @@ def evaluate_targets(results: Mapping[str, Any], *, reduced: Collection[str] = (
     verdicts: dict[str, dict[str, Any]] = {}
     for name, (op, target) in TARGETS.items():
         value = results.get(name)
-        number = float(value) if isinstance(value, int | float) else None
+        number = (float(value) if isinstance(value, int | float) and math.isfinite(value)
+                  else None)  # NaN (e.g. no ../shared/carsim): not run
         benchmark = TARGET_BENCHMARKS[name]
         verdict: dict[str, Any] = {"op": op, "target": target, "value": number,
                                    "meets": meets(name, number) if number is not None
