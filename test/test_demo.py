@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from vehicle_roll_sim.bag import read_benchmark_bag
+from vehicle_roll_sim.bag import benchmark_start_ns, read_benchmark_bag
 from vehicle_roll_sim.msg_types import stamp_of
 from vehicle_roll_sim.physics.engine import simulate
 from vehicle_roll_sim.rosbag_io import iter_messages
@@ -130,7 +130,7 @@ def test_demo_runs_end_to_end_and_prints_its_results(tmp_path: Path,
         # at most one roll state per input sample (under load the recorder has been seen
         # to miss some: 1929 and 1378 of 2001 in one run; the count printed is what it got)
         assert 0 < len(states) <= benchmark.reference.time.size
-        time = np.array([s for s, _ in states]) / 1e9
+        time = (np.array([s for s, _ in states]) - benchmark_start_ns(BAGS[test])) / 1e9
         offline = simulate(load_vehicle_file(tune / "selected.yaml"), benchmark.inputs,
                            output_time=time)
         largest = float(np.max(np.abs(np.array([v for _, v in states]) - offline.roll_angle)))

@@ -277,3 +277,15 @@ def _start_ns(custom: Mapping[str, str], path: Path, fallback: int) -> int:
     except ValueError as err:
         raise BagError(f"{path}: metadata {START_KEY} = {text!r} is not an integer") from err
     return value
+
+
+def benchmark_start_ns(path: Path | str) -> int:
+    """The header stamp of time 0 of a benchmark bag (what a replay's stamps count from):
+    its ``vehicle_roll_sim.start_ns``, else its first driver input's stamp."""
+    resolved = resolve_bag(path)
+    custom = read_bag_metadata(resolved)
+    if START_KEY in custom:
+        return _start_ns(custom, resolved, 0)
+    for _, _, message in iter_messages(resolved, [DRIVER_INPUT_TOPIC]):
+        return stamp_of(message)
+    raise BagError(f"{resolved}: no {DRIVER_INPUT_TOPIC} messages")

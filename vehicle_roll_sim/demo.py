@@ -211,7 +211,7 @@ def replay_difference(recording: Path, bag: Path, vehicle: Path, *, topic: str
     """The recorded roll angle against ``engine.simulate`` on the bag's inputs."""
     import numpy as np
 
-    from vehicle_roll_sim.bag import read_benchmark_bag
+    from vehicle_roll_sim.bag import benchmark_start_ns, read_benchmark_bag
     from vehicle_roll_sim.msg_types import stamp_of
     from vehicle_roll_sim.physics.engine import simulate
     from vehicle_roll_sim.rosbag_io import iter_messages
@@ -222,7 +222,8 @@ def replay_difference(recording: Path, bag: Path, vehicle: Path, *, topic: str
                     for _, _, m in iter_messages(recording, [topic]))
     if not states:
         raise RuntimeError(f"{recording}: no messages on {topic}")
-    time_s = np.array([s for s, _ in states]) / 1e9
+    # the replay keeps the bag's stamps (a real epoch): time from the bag's time 0
+    time_s = (np.array([s for s, _ in states]) - benchmark_start_ns(bag)) / 1e9
     offline = simulate(load_vehicle_file(vehicle), benchmark.inputs, output_time=time_s)
     recorded = np.array([v for _, v in states])
     return {"recording": str(recording), "samples": len(states),
