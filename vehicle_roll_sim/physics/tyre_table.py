@@ -198,38 +198,11 @@ def _load_weights(tb: np.ndarray, o: int, fz: float) -> tuple[int, int, float, f
 
 
 @nb.njit(cache=True, inline="always")
-def _column_force(tb: np.ndarray, o: int, j: int, slip: float) -> float:
-    """Force of load column j at a slip (odd extension for a symmetric carpet)."""
-    if j < 0:
-        return 0.0
-    n_slip = int(tb[o + _N_SLIP])
-    n_load = int(tb[o + _N_LOAD])
-    slips = o + _HEADER
-    forces = o + _HEADER + n_slip + n_load
-    sign = 1.0
-    s = slip
-    if tb[slips] >= 0.0 and s < 0.0:
-        sign = -1.0
-        s = -s
-    if s <= tb[slips]:
-        if tb[slips] > 0.0:  # a symmetric carpet without its zero row: linear to zero
-            return sign * tb[forces + j] * s / tb[slips]
-        return sign * tb[forces + j]
-    if s >= tb[slips + n_slip - 1]:
-        return sign * tb[forces + (n_slip - 1) * n_load + j]
-    i = _bracket(tb, slips, n_slip, s)
-    s0 = tb[slips + i]
-    s1 = tb[slips + i + 1]
-    w = (s - s0) / (s1 - s0)
-    return sign * ((1.0 - w) * tb[forces + i * n_load + j] + w * tb[forces + (i + 1) * n_load + j])
-
-
-@nb.njit(cache=True, inline="always")
 def _carpet_force_at(tb: np.ndarray, o: int, j0: int, j1: int, w0: float, w1: float,
                      slip: float) -> float:
     """Force at a slip for a load given by its columns and weights (:func:`_load_weights`;
     column -1 is the zero-load column): one slip bracket serves both columns, a symmetric
-    carpet is extended oddly (as :func:`_column_force`, which this inlines)."""
+    carpet is extended oddly (``F(-s) = -F(s)``)."""
     n_slip = int(tb[o + _N_SLIP])
     n_load = int(tb[o + _N_LOAD])
     slips = o + _HEADER
