@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -14,12 +15,16 @@ from vehicle_roll_sim.physics.engine import simulate
 from vehicle_roll_sim.physics.model4 import axle_cornering_stiffness
 from vehicle_roll_sim.physics.params import PARAMETER_NAMES, VehicleParameters
 from vehicle_roll_sim.physics.scenarios import make_scenario
+from vehicle_roll_sim.physics.suspension_table import Curve
 from vehicle_roll_sim.physics.tyre import tyre_coefficients, tyre_forces
 from vehicle_roll_sim.physics.tyre_table import (
+    RelaxationLength,
     TyreCarpet,
     TyreTables,
+    table_aligning_moment,
     table_tyre_forces,
 )
+from vehicle_roll_sim.series import InputSeries
 from vehicle_roll_sim.vehicle_file import load_vehicle_file, write_vehicle_file
 
 PARAMS = VehicleParameters()
@@ -173,3 +178,106 @@ def test_carsim_carpets_are_read_with_their_hidden_zeros_and_road_friction(tmp_p
     loaded = load_vehicle_file(path)
     assert loaded.tyre_tables == tables
     assert loaded.tyre_model == "table"
+
+
+def _constant_relaxation(length: float) -> RelaxationLength:
+    return RelaxationLength(slip=Curve((0.0, 1.0), (length, length)),
+                            load=Curve((0.0, 1.0), (1.0, 1.0)))
+
+
+def test_relaxation_length_lags_the_slip_angle_with_time_constant_length_over_speed() -> None:
+    """A steering step at 20 m/s: before the vehicle has turned, the front tyres' slip angle
+    is the step; with a relaxation length L the lateral force follows the table at the
+    lagged slip, which rises as 1 - exp(-t V / L) (a first-order lag in the distance
+    travelled). Without L the force is the table's at the geometric slip at once."""
+    speed, length = 20.0, 0.5
+    tau = length / speed
+    lagging = PARAMS.with_tyre_tables(dataclasses.replace(
+        TABLES, relaxation_y=(_constant_relaxation(length),) * 4))
+    instant = PARAMS.with_tyre_tables(TABLES)
+    t = np.arange(0.0, 0.2001, 0.001)
+    step = np.where(t >= 0.05, math.radians(1.0), 0.0)
+    inputs = InputSeries.build(t, steering_wheel_angle=step * PARAMS.steering_ratio,
+                               target_speed=speed)
+    lag = simulate(lagging, inputs, model="14dof", output_time=t, dt=0.001)
+    now = simulate(instant, inputs, model="14dof", output_time=t, dt=0.001)
+    packed = TABLES.packed()
+
+    def table_force(result: object, k: int) -> float:
+        fz = result.wheel("normal_force")[k, 0]  # type: ignore[attr-defined]
+        alpha = result.wheel("slip_angle")[k, 0]  # type: ignore[attr-defined]
+        return float(table_tyre_forces(packed, 0, 0, fz, 0.0, alpha)[1])
+
+    # the lag integrated here on the model's own geometric slip angle (exactly, step by
+    # step), fed to the carpet, is the model's force
+    alpha = lag.wheel("slip_angle")[:, 0]
+    fz = lag.wheel("normal_force")[:, 0]
+    lagged = np.zeros_like(alpha)
+    for k in range(1, alpha.size):
+        lagged[k] = alpha[k - 1] + (lagged[k - 1] - alpha[k - 1]) * math.exp(-0.001 / tau)
+    expected = np.array([table_tyre_forces(packed, 0, 0, z, 0.0, a)[1]
+                         for z, a in zip(fz, lagged, strict=True)])
+    peak = float(np.max(np.abs(expected)))
+    np.testing.assert_allclose(lag.wheel("lateral_force")[:, 0], expected, atol=0.01 * peak)
+    # one time constant after the step the force has reached about 1 - 1/e of the table's at
+    # the geometric slip (the vehicle's own response moves that slip a little meanwhile)
+    k_tau = int(round((0.05 + tau) / 0.001)) + 1
+    assert lag.wheel("lateral_force")[k_tau, 0] / table_force(lag, k_tau) == pytest.approx(
+        1.0 - math.exp(-1.0), abs=0.08)
+    for k in (k_tau, k_tau + 50):
+        # (within the small drive slip's combined-slip share)
+        assert now.wheel("lateral_force")[k, 0] == pytest.approx(table_force(now, k), rel=2e-3)
+    # the lag is exact over a step: halving the step changes the force by < 2 %
+    fine = simulate(lagging, inputs, model="14dof", output_time=t, dt=0.0005)
+    assert fine.wheel("lateral_force")[k_tau, 0] == pytest.approx(
+        lag.wheel("lateral_force")[k_tau, 0], rel=0.02)
+
+
+def test_aligning_moment_turns_the_vehicle_out_of_the_turn() -> None:
+    """Mz acts against each tyre's slip (pneumatic trail behind the contact centre): with it
+    the same steady steer gives less yaw rate; a carpet of zeros changes nothing."""
+    trail = 0.03  # m: Mz = trail x Fy at every slip and load
+    lateral = TABLES.lateral[0]
+    mz = TyreCarpet(lateral.slip, lateral.load,
+                    tuple(tuple(trail * f for f in row) for row in lateral.force))
+    zeros = TyreCarpet(lateral.slip, lateral.load,
+                       tuple(tuple(0.0 for _ in row) for row in lateral.force))
+    inputs = make_scenario("step_steer", PARAMS, speed_kmh=60.0)
+    base = simulate(PARAMS.with_tyre_tables(TABLES), inputs, model="14dof")
+    with_mz = simulate(PARAMS.with_tyre_tables(dataclasses.replace(TABLES, aligning=(mz,) * 4)),
+                       inputs, model="14dof")
+    with_zero = simulate(PARAMS.with_tyre_tables(
+        dataclasses.replace(TABLES, aligning=(zeros,) * 4)), inputs, model="14dof")
+    np.testing.assert_array_equal(with_zero.channel("yaw_rate"), base.channel("yaw_rate"))
+    r_base = float(base.channel("yaw_rate")[-1])
+    r_mz = float(with_mz.channel("yaw_rate")[-1])
+    assert abs(r_mz) < abs(r_base)
+    # the yaw moment lost, trail x sum Fy, over the rear axle's lever arm (the front one
+    # is what steers) sets the size of the change: a few per cent, not zero, not half
+    assert 0.005 < 1.0 - r_mz / r_base < 0.2
+
+
+@pytest.mark.skipif(not (CARSIM / "dlc120_dclass").is_dir(), reason="no ../shared/carsim")
+def test_carsim_relaxation_lengths_and_aligning_moments_are_read(tmp_path: Path) -> None:
+    par = next((CARSIM / "dlc120_dclass").glob("*_echo.par"))
+    vehicle = read_vehicle_parameters(par, extended=True)
+    tables = vehicle.tyre_tables
+    assert tables is not None and tables.relaxation_y is not None and tables.aligning
+    fl = tables.relaxation_y[0]
+    # L_RELAX_Y_GAIN 0.65 x TABLE(0 deg) 1 x FZ_TABLE(6500 N / FZ_SCALE 6500 = 1) 1
+    assert fl(0.0, 6500.0) == pytest.approx(0.65, rel=1e-6)
+    # TABLE(-5 deg) 0.13693, FZ_TABLE(2) 1.5805 (SPLINE_FLAT / SPLINE through the rows)
+    assert fl(math.radians(5.0), 13000.0) == pytest.approx(0.65 * 0.13693 * 1.5805, rel=1e-3)
+    assert fl(math.radians(-5.0), 13000.0) == pytest.approx(fl(math.radians(5.0), 13000.0))
+    # MZ_TIRE_CARPET(1,1) row "2, 23.73, 47.67, 71.74" at 4780.74 N; against the model's slip
+    row = tables.aligning[0].slip.index(pytest.approx(math.radians(2.0)))
+    assert tables.aligning[0].force[row][2] == pytest.approx(71.73982093)
+    packed = tables.packed()
+    mz = table_aligning_moment(packed, 0, 0, 4780.74, math.radians(2.0))
+    # the road's friction 0.85 scales the moment and the slip: r Mz(alpha / r)
+    r_y = tables.friction_ratio_y[0]
+    assert r_y == pytest.approx(0.85)
+    assert mz < 0.0  # > 0 slip pushes the tyre left; the moment turns it back (about -z)
+    path = write_vehicle_file(tmp_path / "vehicle.yaml", vehicle.parameters,
+                              known=PARAMETER_NAMES, tyre_tables=tables)
+    assert load_vehicle_file(path).tyre_tables == tables

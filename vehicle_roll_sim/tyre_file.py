@@ -5,7 +5,10 @@ parameter ``tyre_table_file`` (relative to the vehicle file, or absolute), so a 
 parameter file stays a flat list of numbers and ``~/reset`` can still name each one.
 The tyre file holds, per wheel (``fl``, ``fr``, ``rl``, ``rr``), the lateral and the
 longitudinal carpet in SI units (slip angle in rad, slip ratio 1, loads and forces in N)
-and the friction ratios ``mu_road / mu_ref`` (key ``tyre_tables``), and the suspension
+and the friction ratios ``mu_road / mu_ref``, optionally the lateral relaxation length
+``relaxation_y`` per wheel (``slip`` and ``load`` curves ``{x, y}``, ``combine``, ``offset``,
+``min_time_constant``; :class:`~vehicle_roll_sim.physics.tyre_table.RelaxationLength`)
+(key ``tyre_tables``), and the suspension
 tables (key ``suspension_tables``: per corner ``spring``, ``damper``, ``jounce_stop``,
 ``rebound_stop``, ``roll_centre`` and per axle ``aux_roll``, each ``{x: [...], y: [...]}``
 at the wheel in SI units, or null for a linear element). Either key may be absent.
@@ -21,7 +24,12 @@ import yaml
 
 from vehicle_roll_sim.errors import ParameterError
 from vehicle_roll_sim.physics.suspension_table import Curve, SuspensionTables
-from vehicle_roll_sim.physics.tyre_table import WHEELS, TyreCarpet, TyreTables
+from vehicle_roll_sim.physics.tyre_table import (
+    WHEELS,
+    RelaxationLength,
+    TyreCarpet,
+    TyreTables,
+)
 from vehicle_roll_sim.text_file import write_text_file
 
 TYRE_TABLE_KEY = "tyre_table_file"
@@ -38,7 +46,36 @@ def tables_to_mapping(tables: TyreTables) -> dict[str, Any]:
         "lateral": {w: carpet(c) for w, c in zip(WHEELS, tables.lateral, strict=True)},
         "longitudinal": {w: carpet(c) for w, c in zip(WHEELS, tables.longitudinal,
                                                         strict=True)},
+        **({"aligning": {w: carpet(c) for w, c in zip(WHEELS, tables.aligning, strict=True)}}
+           if tables.aligning else {}),
+        **({"relaxation_y": {w: _relaxation_to_mapping(r) for w, r in zip(
+            WHEELS, tables.relaxation_y, strict=True)}} if tables.relaxation_y else {}),
     }
+
+
+def _relaxation_to_mapping(length: RelaxationLength) -> dict[str, Any]:
+    return {"slip": {"x": list(length.slip.x), "y": list(length.slip.y)},
+            "load": {"x": list(length.load.x), "y": list(length.load.y)},
+            "combine": length.combine, "offset": length.offset,
+            "min_time_constant": length.min_time_constant}
+
+
+def _relaxation_from_mapping(data: Any, *, source: str) -> tuple[RelaxationLength, ...] | None:
+    if data is None:
+        return None
+    found = []
+    for wheel in WHEELS:
+        entry = data[wheel]
+        try:
+            found.append(RelaxationLength(
+                slip=Curve.from_arrays(entry["slip"]["x"], entry["slip"]["y"]),
+                load=Curve.from_arrays(entry["load"]["x"], entry["load"]["y"]),
+                combine=str(entry.get("combine", "multiply")),
+                offset=float(entry.get("offset", 0.0)),
+                min_time_constant=float(entry.get("min_time_constant", 0.0))))
+        except ParameterError as err:
+            raise ParameterError(f"{source}: relaxation_y.{wheel}: {err}") from err
+    return tuple(found)
 
 
 def tables_from_mapping(data: Mapping[str, Any], *, source: str) -> TyreTables:
@@ -58,7 +95,9 @@ def tables_from_mapping(data: Mapping[str, Any], *, source: str) -> TyreTables:
             carpets("lateral"), carpets("longitudinal"),  # type: ignore[arg-type]
             tuple(float(r) for r in data.get("friction_ratio_y", (1.0,) * 4)),  # type: ignore[arg-type]
             tuple(float(r) for r in data.get("friction_ratio_x", (1.0,) * 4)),  # type: ignore[arg-type]
-            str(data.get("source", "")))
+            str(data.get("source", "")),
+            _relaxation_from_mapping(data.get("relaxation_y"), source=source),  # type: ignore[arg-type]
+            carpets("aligning") if data.get("aligning") else None)  # type: ignore[arg-type]
     except (KeyError, TypeError, ValueError) as err:
         raise ParameterError(f"{source}: not a tyre table file (lateral/longitudinal carpets "
                              f"per wheel fl, fr, rl, rr with slip, load, force): "

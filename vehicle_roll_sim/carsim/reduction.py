@@ -11,6 +11,7 @@ unusable units or tables that a rule needs raise :class:`~vehicle_roll_sim.error
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from dataclasses import dataclass
 from pathlib import Path
@@ -43,6 +44,7 @@ from vehicle_roll_sim.carsim.reduction_quantities import (
     attempt,
     provenance,
 )
+from vehicle_roll_sim.carsim.reduction_relaxation import relaxation_lengths
 from vehicle_roll_sim.carsim.reduction_suspension import (
     anti_roll_stiffness,
     calculated_roll_stiffness,
@@ -136,6 +138,12 @@ def vehicle_parameters(par: ParFile, *, extended: bool = False) -> CarsimVehicle
     if tyres is not None:
         tables, records, rule = tyres
         reduction.provenance["tyre_model"] = provenance(1.0, records, rule, "", par.path)
+        relaxation = relaxation_lengths(reduction)
+        if relaxation is not None:
+            lengths, records, rule = relaxation
+            tables = dataclasses.replace(tables, relaxation_y=lengths)  # type: ignore[arg-type]
+            reduction.provenance["tyre_relaxation"] = provenance(1.0, records, rule, "",
+                                                                 par.path)
     return CarsimVehicle(reduction.params, reduction.provenance, par.path, par.title, par.vehicle,
                          tables, suspension)
 

@@ -55,6 +55,24 @@ from vehicle_roll_sim.physics.suspension_table import Curve, SuspensionTables, d
 SPLINE_SUBDIVISIONS = 8  # points per row interval sampled from a SPLINE table
 
 
+def sample_table(x: np.ndarray, y: np.ndarray, method: str) -> tuple[np.ndarray, np.ndarray]:
+    """A 1D table's rows as the points of a piecewise-linear curve for its interpolation
+    ``method``: ``SPLINE`` sampled from a natural cubic spline (:data:`SPLINE_SUBDIVISIONS`
+    points per row interval), ``*_FLAT`` with flat segments added at both ends (the curve
+    then holds its end values), other methods as they are."""
+    method = method.upper()
+    if "SPLINE" in method and x.size >= 3:
+        spline = CubicSpline(x, y, bc_type="natural")
+        fine = np.concatenate([np.linspace(a, b, SPLINE_SUBDIVISIONS, endpoint=False)
+                               for a, b in zip(x[:-1], x[1:], strict=True)] + [x[-1:]])
+        x, y = fine, spline(fine)
+    if "FLAT" in method:
+        span = float(x[-1] - x[0])
+        x = np.concatenate([[x[0] - span], x, [x[-1] + span]])
+        y = np.concatenate([[y[0]], y, [y[-1]]])
+    return x, y
+
+
 def _kw(index: tuple[int, ...]) -> str:
     return f"({','.join(str(i) for i in index)})"
 
@@ -111,17 +129,7 @@ class _Function:
             if np.any(np.diff(x) <= 0.0):
                 raise CarsimError(f"{par.path}: line {self.table.line}: {self.table.keyword}: "
                                   "the input column must be strictly increasing")
-            if "SPLINE" in method and x.size >= 3:
-                spline = CubicSpline(x, y, bc_type="natural")
-                fine = np.concatenate([np.linspace(a, b, SPLINE_SUBDIVISIONS,
-                                                   endpoint=False)
-                                       for a, b in zip(x[:-1], x[1:], strict=True)]
-                                      + [x[-1:]])
-                x, y = fine, spline(fine)
-            if "FLAT" in method:
-                span = float(x[-1] - x[0])
-                x = np.concatenate([[x[0] - span], x, [x[-1] + span]])
-                y = np.concatenate([[y[0]], y, [y[-1]]])
+            x, y = sample_table(x, y, method)
             self.x = x * scale + start
             self.y = y * self.gain + self.offset
         elif self.coefficient is not None and self.coefficient.value is not None:

@@ -112,11 +112,21 @@ def tyre_tables(par: ParFile) -> tuple[TyreTables, list[dict[str, Any]], str] | 
                         "line": mu_entry.line})
     ref_y = [_number(par, "MU_REF_Y", index, 1.0) for _, index in CORNERS]
     ref_x = [_number(par, "MU_REF_X", index, 1.0) for _, index in CORNERS]
+    aligning: list[TyreCarpet] = []
+    for _, index in CORNERS:
+        found_mz = _carpet(par, "MZ_TIRE", "ALPHA", index)
+        if found_mz is None:
+            aligning = []
+            break
+        aligning.append(found_mz[0])
+        records.append(found_mz[1])
     tables = TyreTables(tuple(lateral), tuple(longitudinal),  # type: ignore[arg-type]
-                        source=str(par.path))
+                        source=str(par.path),
+                        aligning=tuple(aligning) if aligning else None)  # type: ignore[arg-type]
     if road > 0.0:
         tables = tables.with_road_friction(road, ref_y, ref_x)
     rule = ("FY_TIRE_CARPET / FX_TIRE_CARPET per wheel (2D_FROM_ZERO: hidden zero row and "
             "column; odd in slip), forces x <F>_GAIN, slip x *_SCALE_<F>, friction ratio "
-            f"MU_ROAD {road:g} / MU_REF_Y|X (road friction -1: the data's own)")
+            f"MU_ROAD {road:g} / MU_REF_Y|X (road friction -1: the data's own); MZ_TIRE_CARPET "
+            "(aligning moment, same rules) where every wheel has one")
     return tables, records, rule

@@ -17,6 +17,7 @@ from vehicle_roll_sim.physics.layout import (
     CH_LATERAL_SPEED,
     CH_LONGITUDINAL_SPEED,
     CH_SIDESLIP_ANGLE,
+    CH_SLIP_ANGLE,
     CH_SLIP_RATIO,
     HEADING,
     HEAVE,
@@ -24,8 +25,11 @@ from vehicle_roll_sim.physics.layout import (
     IN_TARGET_SPEED,
     K_CORNER_X,
     K_CORNER_Y,
+    K_TYRE_MODEL,
+    K_TYRE_TABLE,
     K_WHEEL_INERTIA,
     K_WHEEL_RADIUS,
+    LAGGED_SLIP_ANGLE,
     LATERAL_SPEED,
     LONGITUDINAL_SPEED,
     MAX_ROLL_ANGLE,
@@ -46,6 +50,7 @@ from vehicle_roll_sim.physics.layout import (
     Y_POSITION,
     YAW_RATE,
 )
+from vehicle_roll_sim.physics.tyre_table import TABLE_RELAXATION_OFFSET
 
 MODEL_14DOF = 14
 MODEL_4DOF = 4
@@ -84,9 +89,13 @@ def advance(model: int, kc: np.ndarray, x: np.ndarray, inputs: np.ndarray, dt: f
     j = j_start
     status[0] = OK
     status[1] = k_start
+    relaxation = np.zeros(4, dtype=np.bool_)  # the wheels whose slip angle lags
     if model == MODEL_14DOF:
         radius = kc[K_WHEEL_RADIUS]
         inertia = kc[K_WHEEL_INERTIA]
+        if kc[K_TYRE_MODEL] > 0.5:
+            for i in range(4):
+                relaxation[i] = kc[K_TYRE_TABLE + TABLE_RELAXATION_OFFSET + i] != 0.0
     else:
         radius = 1.0
         inertia = 1.0
@@ -181,6 +190,16 @@ def advance(model: int, kc: np.ndarray, x: np.ndarray, inputs: np.ndarray, dt: f
                 if wheel_torque[i] < 0.0 and omega >= 0.0 and new_omega < 0.0:
                     new_omega = 0.0  # brakes stop a wheel; they do not spin it backwards
                 x[WHEEL_SPEED + i] = new_omega
+                # the lagged slip angle relaxes toward this step's geometric one, exactly
+                # for a first-order lag over the step (stable for any relaxation length);
+                # without a relaxation length it is the geometric one
+                alpha = ch[CH_SLIP_ANGLE + i]
+                gap = alpha - x[LAGGED_SLIP_ANGLE + i]
+                if relaxation[i] and gap != 0.0:
+                    rate = acc[LAGGED_SLIP_ANGLE + i] / gap
+                    x[LAGGED_SLIP_ANGLE + i] = alpha - gap * math.exp(-rate * dt)
+                else:
+                    x[LAGGED_SLIP_ANGLE + i] = alpha
         u = x[LONGITUDINAL_SPEED]
         v = x[LATERAL_SPEED]
         psi = x[HEADING]

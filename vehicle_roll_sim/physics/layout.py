@@ -27,7 +27,9 @@ PITCH_RATE = 11
 UNSPRUNG_POSITION = 12  # 12..15 m, FL FR RL RR, from equilibrium
 UNSPRUNG_VELOCITY = 16  # 16..19 m/s
 WHEEL_SPEED = 20  # 20..23 rad/s
-N_STATES = 24
+LAGGED_SLIP_ANGLE = 24  # 24..27 rad, the slip angle the tyre sees (relaxation length; without
+#: one it follows the geometric slip angle at once)
+N_STATES = 28
 
 STATE_NAMES: tuple[str, ...] = (
     "x_position", "y_position", "heading", "longitudinal_speed", "lateral_speed", "yaw_rate",
@@ -35,7 +37,8 @@ STATE_NAMES: tuple[str, ...] = (
     "unsprung_position_fl", "unsprung_position_fr", "unsprung_position_rl",
     "unsprung_position_rr", "unsprung_velocity_fl", "unsprung_velocity_fr",
     "unsprung_velocity_rl", "unsprung_velocity_rr", "wheel_speed_fl", "wheel_speed_fr",
-    "wheel_speed_rl", "wheel_speed_rr",
+    "wheel_speed_rl", "wheel_speed_rr", "lagged_slip_angle_fl", "lagged_slip_angle_fr",
+    "lagged_slip_angle_rl", "lagged_slip_angle_rr",
 )
 
 # --- input row layout (one row per integration step) ---------------------------------------

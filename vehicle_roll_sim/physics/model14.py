@@ -3,7 +3,7 @@
 Degrees of freedom: longitudinal, lateral and yaw motion of the vehicle; heave, roll and
 pitch of the sprung mass; the vertical motion of the four unsprung masses; the spin of the
 four wheels. Planar position and heading are integrated too (for path checks), which gives
-the 24 states named below.
+the 28 states named below.
 
 Model (body frame, REP 103 axes, small roll and pitch angles):
 
@@ -136,6 +136,7 @@ from vehicle_roll_sim.physics.layout import (
     K_WHEEL_INERTIA,
     K_WHEEL_RADIUS,
     K_YAW_INERTIA,
+    LAGGED_SLIP_ANGLE,
     LATERAL_SPEED,
     LONGITUDINAL_SPEED,
     N_COEFFICIENTS,
@@ -160,7 +161,11 @@ from vehicle_roll_sim.physics.suspension_table import (
     roll_centre_migration,
 )
 from vehicle_roll_sim.physics.tyre import N_TYRE_COEFFICIENTS, tyre_coefficients, tyre_forces
-from vehicle_roll_sim.physics.tyre_table import table_tyre_forces
+from vehicle_roll_sim.physics.tyre_table import (
+    lag_rate,
+    table_aligning_moment,
+    table_tyre_forces,
+)
 
 
 def static_tyre_loads(params: VehicleParameters) -> np.ndarray:
@@ -385,8 +390,20 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         kappa = (omega * radius - v_long) / v_den
         alpha = -math.atan(v_lat / v_den)
         if table_tyres:
-            fx, fy, slope = table_tyre_forces(kc, K_TYRE_TABLE, i, fz, kappa, alpha)
+            # the tyre sees its lagged slip angle where it has a relaxation length:
+            # d(alpha')/dt = (alpha - alpha') |v_x| / L (the kernel integrates it exactly)
+            lagged = x[LAGGED_SLIP_ANGLE + i]
+            rate = lag_rate(kc, K_TYRE_TABLE, i, lagged, fz, v_long)
+            if rate < 0.0:
+                acc[LAGGED_SLIP_ANGLE + i] = 0.0
+                tyre_alpha = alpha
+            else:
+                acc[LAGGED_SLIP_ANGLE + i] = rate * (alpha - lagged)
+                tyre_alpha = lagged
+            fx, fy, slope = table_tyre_forces(kc, K_TYRE_TABLE, i, fz, kappa, tyre_alpha)
+            yaw_moment += table_aligning_moment(kc, K_TYRE_TABLE, i, fz, tyre_alpha)
         else:
+            acc[LAGGED_SLIP_ANGLE + i] = 0.0
             fx, fy, slope = tyre_forces(kc, K_TYRE, fz, kappa, alpha)
         if kc[K_CAMBER_THRUST] != 0.0 or lean_radius != 0.0:
             # inclination to the road, > 0 top to the right (about +x): the body's roll plus

@@ -20,7 +20,12 @@ Rules (each from CarSim's documentation of its internal tabular tyre, OPT_TIRE_M
   method, as for the Magic Formula: both slips are normalised by the slip of their pure-slip
   peak at the current load, the resultant normalised slip is fed to both carpets, and each
   force takes its share. Pure slip is reproduced exactly.
-* No relaxation length (the slips act instantly) and no camber thrust (see README limits).
+* Lateral relaxation length (``L_RELAX_Y``, optional per wheel, :class:`RelaxationLength`):
+  the carpet sees a lagged slip angle ``alpha'`` that follows the geometric one as
+  ``d alpha'/dt = (alpha - alpha') |v_x| / L`` with ``L = L(|alpha'|, Fz)``; the kernel
+  integrates it exactly over a step (``kernel.advance``), so even a short length stays
+  stable. Without it the slips act instantly.
+* Camber thrust is the model's (``tyre_camber_stiffness``), not the table's.
 
 Slips in SI: ``alpha`` in rad (> 0 gives Fy > 0, to the left), ``kappa`` dimensionless.
 """
@@ -35,6 +40,7 @@ import numba as nb
 import numpy as np
 
 from vehicle_roll_sim.errors import ParameterError
+from vehicle_roll_sim.physics.suspension_table import Curve, _curve_value
 
 WHEELS = ("fl", "fr", "rl", "rr")
 
@@ -50,7 +56,16 @@ TABLE_LATERAL_OFFSET = 0  # 4
 TABLE_LONGITUDINAL_OFFSET = 4  # 4
 TABLE_FRICTION_RATIO_Y = 8  # 4
 TABLE_FRICTION_RATIO_X = 12  # 4
-TABLE_HEADER = 16
+TABLE_RELAXATION_OFFSET = 16  # 4: the wheel's relaxation block (0: none, slips act instantly)
+TABLE_ALIGNING_OFFSET = 20  # 4: the wheel's aligning-moment carpet (0: none)
+TABLE_HEADER = 24
+
+#: A wheel's relaxation block: combine (0 multiply, 1 add), offset (m), the shortest time
+#: constant (s; 0: none), then the slip curve and the load curve (suspension_table.Curve).
+_RELAX_COMBINE = 0
+_RELAX_OFFSET = 1
+_RELAX_MIN_TIME = 2
+_RELAX_CURVES = 3
 
 
 @dataclass(frozen=True)
@@ -117,6 +132,43 @@ def check_carpet(carpet: TyreCarpet, *, name: str) -> None:
 
 
 @dataclass(frozen=True)
+class RelaxationLength:
+    """A wheel's lateral relaxation length ``L(|alpha'|, Fz)``, m (CarSim's ``L_RELAX_Y``).
+
+    ``slip``: against the lagged slip angle's magnitude (rad), in m with the gain applied;
+    ``load``: against the normal force (N). ``combine`` ``"multiply"``: ``L = slip(|a|)
+    load(Fz) + offset``; ``"add"``: ``L = slip(|a|) + load(Fz) + offset`` (the gain applied
+    to both). ``min_time_constant`` (s): the lag's time constant ``L / |v_x|`` is held at
+    least at this (CarSim's ``OPT_TIRE_LAG_ALPHA 0``: 12 ``TSTEP``); 0: none.
+    """
+
+    slip: Curve
+    load: Curve
+    combine: str = "multiply"
+    offset: float = 0.0
+    min_time_constant: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.combine not in ("multiply", "add"):
+            raise ParameterError(f"relaxation length: combine must be 'multiply' or 'add', "
+                                 f"got {self.combine!r}")
+        if not (math.isfinite(self.offset) and math.isfinite(self.min_time_constant)
+                and 0.0 <= self.min_time_constant <= 1.0):
+            raise ParameterError("relaxation length: offset must be finite and "
+                                 "min_time_constant in [0, 1] s")
+
+    def __call__(self, slip_angle: float, load: float) -> float:
+        """The length (m) at a lagged slip angle (rad) and a load (N)."""
+        packed = self.packed()
+        return float(_relaxation_length(packed, 0, slip_angle, load))
+
+    def packed(self) -> np.ndarray:
+        return np.concatenate([[1.0 if self.combine == "add" else 0.0, self.offset,
+                                self.min_time_constant], self.slip.packed(),
+                               self.load.packed()])
+
+
+@dataclass(frozen=True)
 class TyreTables:
     """The table tyres of one vehicle: a lateral and a longitudinal carpet per wheel (FL, FR,
     RL, RR) and the friction ratios ``mu_road / mu_ref`` per wheel and direction."""
@@ -126,11 +178,23 @@ class TyreTables:
     friction_ratio_y: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
     friction_ratio_x: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
     source: str = ""
+    #: per wheel, or None: the slip angles act instantly
+    relaxation_y: tuple[RelaxationLength, RelaxationLength, RelaxationLength,
+                        RelaxationLength] | None = None
+    #: per wheel, or None: the aligning moment Mz(alpha, Fz) (N m, > 0 for alpha > 0 in the
+    #: table; it acts against the slip: -Mz about +z for the model's alpha > 0)
+    aligning: tuple[TyreCarpet, TyreCarpet, TyreCarpet, TyreCarpet] | None = None
 
     def __post_init__(self) -> None:
         if len(self.lateral) != 4 or len(self.longitudinal) != 4:
             raise ParameterError("tyre tables: one lateral and one longitudinal carpet per "
                                  "wheel (FL, FR, RL, RR)")
+        if self.aligning is not None and len(self.aligning) != 4:
+            raise ParameterError("tyre tables: aligning needs one carpet per wheel "
+                                 "(FL, FR, RL, RR)")
+        if self.relaxation_y is not None and len(self.relaxation_y) != 4:
+            raise ParameterError("tyre tables: relaxation_y needs one length per wheel "
+                                 "(FL, FR, RL, RR)")
         for ratios, what in ((self.friction_ratio_y, "friction_ratio_y"),
                              (self.friction_ratio_x, "friction_ratio_x")):
             if len(ratios) != 4 or not all(math.isfinite(r) and 0.01 <= r <= 10.0
@@ -144,7 +208,7 @@ class TyreTables:
         return TyreTables(self.lateral, self.longitudinal,
                           tuple(road / r for r in reference_y),  # type: ignore[arg-type]
                           tuple(road / r for r in reference_x),  # type: ignore[arg-type]
-                          self.source)
+                          self.source, self.relaxation_y, self.aligning)
 
     def packed(self) -> np.ndarray:
         """The table block appended to the 14-DOF coefficient block."""
@@ -156,6 +220,16 @@ class TyreTables:
                                  (self.longitudinal[i], TABLE_LONGITUDINAL_OFFSET)):
                 block = carpet.packed()
                 header[slot + i] = offset
+                parts.append(block)
+                offset += len(block)
+            if self.aligning is not None:
+                block = self.aligning[i].packed()
+                header[TABLE_ALIGNING_OFFSET + i] = offset
+                parts.append(block)
+                offset += len(block)
+            if self.relaxation_y is not None:
+                block = self.relaxation_y[i].packed()
+                header[TABLE_RELAXATION_OFFSET + i] = offset
                 parts.append(block)
                 offset += len(block)
         header[TABLE_FRICTION_RATIO_Y:TABLE_FRICTION_RATIO_Y + 4] = self.friction_ratio_y
@@ -307,6 +381,51 @@ def table_tyre_forces(tb: np.ndarray, start: int, wheel: int, fz: float, slip_ra
     else:
         slope = k_x
     return fx, fy, slope
+
+
+@nb.njit(cache=True, inline="always")
+def _relaxation_length(tb: np.ndarray, o: int, slip_angle: float, fz: float) -> float:
+    """The relaxation block at ``tb[o]`` (:meth:`RelaxationLength.packed`) at a lagged slip
+    angle and a load, m (never below 1 mm)."""
+    slip_curve = o + _RELAX_CURVES
+    load_curve = slip_curve + 1 + 2 * abs(int(tb[slip_curve]))
+    a = _curve_value(tb, slip_curve, abs(slip_angle))
+    b = _curve_value(tb, load_curve, fz)
+    if tb[o + _RELAX_COMBINE] > 0.5:
+        length = a + b + tb[o + _RELAX_OFFSET]
+    else:
+        length = a * b + tb[o + _RELAX_OFFSET]
+    return max(length, 1e-3)
+
+
+@nb.njit(cache=True, inline="always")
+def table_aligning_moment(tb: np.ndarray, start: int, wheel: int, fz: float,
+                          slip_angle: float) -> float:
+    """A wheel's aligning moment about +z, N m (0 without its carpet): the carpet's Mz,
+    scaled for the road's friction like Fy, acting against the slip (a force behind the
+    contact centre turns the wheel toward its direction of travel)."""
+    o = int(tb[start + TABLE_ALIGNING_OFFSET + wheel])
+    if o == 0 or fz <= 0.0:
+        return 0.0
+    r_y = tb[start + TABLE_FRICTION_RATIO_Y + wheel]
+    return -r_y * _carpet_force(tb, start + o, fz, slip_angle / r_y)
+
+
+@nb.njit(cache=True, inline="always")
+def lag_rate(tb: np.ndarray, start: int, wheel: int, slip_angle: float, fz: float,
+             speed: float) -> float:
+    """``|v_x| / L``, 1/s, of a wheel's lagged slip angle (``tb[start:]`` the table block);
+    -1 where the wheel has no relaxation length (its slip acts instantly)."""
+    o = int(tb[start + TABLE_RELAXATION_OFFSET + wheel])
+    if o == 0:
+        return -1.0
+    o += start
+    length = _relaxation_length(tb, o, slip_angle, fz)
+    rate = abs(speed) / length
+    min_time = tb[o + _RELAX_MIN_TIME]
+    if min_time > 0.0 and rate * min_time > 1.0:
+        rate = 1.0 / min_time
+    return rate
 
 
 def cornering_stiffness_from_tables(tables: TyreTables, wheel: int, load: float) -> float:

@@ -1,0 +1,120 @@
+"""The tyres' lateral relaxation lengths (extended import): CarSim's ``L_RELAX_Y`` as
+:class:`~vehicle_roll_sim.physics.tyre_table.RelaxationLength` per wheel.
+
+Rules (``docs/carsim.md``, "Extended import"):
+
+* ``L_RELAX_Y(a,s)`` is a function of the lagged slip angle (``L_RELAX_Y_TABLE`` against
+  Alpha, or ``L_RELAX_Y_CONSTANT``) combined (``L_RELAX_Y_COMBINE`` MULTIPLY or ADD) with a
+  function of the load (``L_RELAX_Y_FZ_TABLE`` or ``_CONSTANT``; absent: 1 for MULTIPLY, 0
+  for ADD). The slip axis is divided by ``LAGGED_ALPHA_SCALE_L_RELAX_Y``, the load axis by
+  ``FZ_SCALE_L_RELAX_Y``; the result is ``x L_RELAX_Y_GAIN + L_RELAX_Y_OFFSET``. Tables are
+  sampled as the suspension tables are (``SPLINE`` from a natural spline, ``*_FLAT`` held at
+  the ends).
+* ``OPT_TIRE_LAG_ALPHA 0`` holds the lag's time constant at least at 12 ``TSTEP``; 1 (CarSim's
+  default, every shared run) lets it go to zero (CarSim switches to the instant slip below
+  12 TSTEP; here the exact first-order lag does the same in the limit).
+* The ``L_RELAX_Y_CARPET`` form, and a combine other than MULTIPLY or ADD, raise
+  ``CarsimError`` naming the file, line and keyword. No ``L_RELAX_Y`` for a wheel: no
+  relaxation for any wheel (the slips act instantly, as before).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from vehicle_roll_sim.carsim.reduction_quantities import CORNERS, FORCE, RATIO, Reduction
+from vehicle_roll_sim.carsim.reduction_tables import sample_table
+from vehicle_roll_sim.carsim.units import ANGLE, LENGTH, TIME, Dimension
+from vehicle_roll_sim.errors import CarsimError, ParameterError
+from vehicle_roll_sim.physics.suspension_table import Curve
+from vehicle_roll_sim.physics.tyre_table import RelaxationLength
+
+FAMILY = "L_RELAX_Y"
+#: CarSim's floor of the lag's time constant with OPT_TIRE_LAG_ALPHA 0, in steps
+LAG_FLOOR_STEPS = 12
+
+
+def _component(r: Reduction, name: str, index: tuple[int, int], x_dim: Dimension,
+               y_dim: Dimension, x_scale: float, records: list[dict[str, Any]],
+               neutral: float) -> Curve | None:
+    """A component ``y(x)`` as a curve (a CONSTANT as a flat one); None when absent."""
+    par = r.par
+    carpet = par.table(f"{name}_CARPET", *index)
+    if carpet is not None:
+        raise CarsimError(f"{par.path}: line {carpet.line}: {carpet.keyword}: the CARPET form "
+                          "of the relaxation length is not supported (give a TABLE or CONSTANT)")
+    table = par.table(f"{name}_TABLE", *index)
+    if table is not None:
+        x, y, record = r.reducer.table(f"{name}_TABLE", index, x_dim, y_dim)
+        if np.any(np.diff(x) <= 0.0):
+            raise CarsimError(f"{par.path}: line {table.line}: {table.keyword}: the input "
+                              "column must be strictly increasing")
+        x, y = sample_table(x, y, table.method)
+        records.append(record)
+        try:
+            return Curve.from_arrays(x * x_scale, y)
+        except ParameterError as err:
+            raise CarsimError(f"{par.path}: line {table.line}: {table.keyword}: {err}") from err
+    constant = r.reducer.optional(f"{name}_CONSTANT", index, y_dim, neutral)
+    if not constant.inputs:
+        return None
+    records.extend(constant.inputs)
+    return Curve((0.0, 1.0), (constant.value, constant.value))
+
+
+def _number(r: Reduction, name: str, index: tuple[int, int], dim: Dimension,
+            default: float, records: list[dict[str, Any]]) -> float:
+    quantity = r.reducer.optional(name, index, dim, default)
+    records.extend(quantity.inputs)
+    return float(quantity.value)
+
+
+def relaxation_lengths(r: Reduction
+                       ) -> tuple[tuple[RelaxationLength, ...], list[dict[str, Any]], str] | None:
+    """Each wheel's lateral relaxation length (FL, FR, RL, RR), the records read and the
+    rule; None when a wheel has no ``L_RELAX_Y``."""
+    par = r.par
+    records: list[dict[str, Any]] = []
+    lengths: list[RelaxationLength] = []
+    tstep = _number(r, "TSTEP", (), TIME, 0.0005, records)
+    for _, index in CORNERS:
+        slip_scale = _number(r, f"LAGGED_ALPHA_SCALE_{FAMILY}", index, RATIO, 1.0, records)
+        load_scale = _number(r, f"FZ_SCALE_{FAMILY}", index, RATIO, 1.0, records)
+        if slip_scale <= 0.0 or load_scale <= 0.0:
+            raise CarsimError(f"{par.path}: {FAMILY}{index}: LAGGED_ALPHA_SCALE and FZ_SCALE "
+                              f"must be > 0, got {slip_scale:g} and {load_scale:g}")
+        combine_entry = par.get(f"{FAMILY}_COMBINE", *index)
+        combine = combine_entry.text.strip().upper() if combine_entry is not None else "MULTIPLY"
+        if combine.startswith("MULT"):
+            combine_rule, neutral = "multiply", 1.0
+        elif combine.startswith("ADD"):
+            combine_rule, neutral = "add", 0.0
+        else:
+            assert combine_entry is not None
+            raise CarsimError(f"{par.path}: line {combine_entry.line}: "
+                              f"{combine_entry.keyword}: combine {combine_entry.text!r} is not "
+                              "supported (MULTIPLY or ADD)")
+        slip = _component(r, FAMILY, index, ANGLE, LENGTH, slip_scale, records, 0.0)
+        if slip is None:
+            return None
+        load = _component(r, f"{FAMILY}_FZ", index, FORCE, RATIO, load_scale, records, neutral)
+        if load is None:
+            load = Curve((0.0, 1.0), (neutral, neutral))
+        gain = _number(r, f"{FAMILY}_GAIN", index, RATIO, 1.0, records)
+        offset = _number(r, f"{FAMILY}_OFFSET", index, LENGTH, 0.0, records)
+        option = _number(r, "OPT_TIRE_LAG_ALPHA", index, RATIO, 1.0, records)
+        if option not in (0.0, 1.0):
+            raise CarsimError(f"{par.path}: OPT_TIRE_LAG_ALPHA{index}: option {option:g} is "
+                              "not supported (0 or 1)")
+        slip = slip.scaled(gain)
+        if combine_rule == "add":
+            load = load.scaled(gain)
+        lengths.append(RelaxationLength(
+            slip=slip, load=load, combine=combine_rule, offset=offset,
+            min_time_constant=LAG_FLOOR_STEPS * tstep if option == 0.0 else 0.0))
+    rule = (f"{FAMILY}(lagged |alpha| / LAGGED_ALPHA_SCALE) {{x|+}} {FAMILY}_FZ(Fz / "
+            f"FZ_SCALE) x GAIN + OFFSET per wheel (tables as sampled curves); OPT_TIRE_LAG_ALPHA "
+            f"0: time constant >= {LAG_FLOOR_STEPS} TSTEP")
+    return tuple(lengths), records, rule
