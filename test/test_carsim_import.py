@@ -280,10 +280,19 @@ def test_cli_writes_bag_and_vehicle_file(
     assert params["sprung_mass"] == 1270.0
     assert "tyre_unloaded_radius" not in params  # not a model parameter: a comment only
     back = read_benchmark_bag(out)
-    original = import_carsim(run_dir("export_csv_dlc120_cclass"))
+    # the CLI imports the extended vehicle by default; --basic-physics the scalar one
+    original = import_carsim(run_dir("export_csv_dlc120_cclass"), extended_physics=True)
     np.testing.assert_array_equal(back.reference.roll_angle, original.reference.roll_angle)
     assert back.metadata["provenance"]["vehicle"] == "C-Class, Hatchback: No ABS"
     assert back.vehicle_parameters == original.vehicle_parameters
+    assert (out / "vehicle_tyres.yaml").is_file()  # the tables, named by tyre_table_file
+    basic_out = tmp_path / "dlc_basic"
+    args = parser.parse_args(["import-carsim", str(run_dir("export_csv_dlc120_cclass")),
+                              "--out", str(basic_out), "--basic-physics"])
+    assert args.func(args) == 0
+    basic = import_carsim(run_dir("export_csv_dlc120_cclass"))
+    assert read_benchmark_bag(basic_out).vehicle_parameters == basic.vehicle_parameters
+    assert not (basic_out / "vehicle_tyres.yaml").exists()
 
 
 def test_cli_bad_input_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -18,7 +18,12 @@ from typing import Any
 
 from vehicle_roll_sim.bag import run_start_ns, write_benchmark_bag
 from vehicle_roll_sim.carsim import import_carsim
-from vehicle_roll_sim.cli.options import CARSIM_RUN_HELP, add_command, add_json_flag
+from vehicle_roll_sim.cli.options import (
+    CARSIM_RUN_HELP,
+    add_command,
+    add_json_flag,
+    add_physics_flags,
+)
 from vehicle_roll_sim.errors import BagError
 from vehicle_roll_sim.physics.params import PARAMETER_NAMES
 from vehicle_roll_sim.physics.tyre_table import TyreTables
@@ -50,9 +55,7 @@ def register(subparsers: Any) -> None:
         help="Parsfile to read the vehicle from (default: found beside PATH)",
     )
     parser.add_argument("--no-par", action="store_true", help="do not read vehicle parameters")
-    parser.add_argument("--extended-physics", action="store_true",
-                        help="also import the table tyres (FY/FX_TIRE_CARPET, road friction), "
-                             "the parallel-axis inertias and the lateral-roll coupling")
+    add_physics_flags(parser)
     parser.add_argument(
         "--node-name", default="sim_node", help="node name keying vehicle.yaml (default: sim_node)"
     )

@@ -25,3 +25,18 @@ def add_command(subparsers: Any, name: str, run: Callable[[argparse.Namespace], 
 def add_json_flag(parser: argparse.ArgumentParser, help: str = JSON_HELP) -> None:
     """``--json`` (``args.json``)."""
     parser.add_argument("--json", action="store_true", help=help)
+
+
+def add_physics_flags(parser: argparse.ArgumentParser) -> None:
+    """``--basic-physics`` / ``--extended-physics`` of the CarSim commands: which .par vehicle
+    (``args.extended_physics``, default the extended one: docs/carsim.md)."""
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--extended-physics", dest="extended_physics", action="store_true",
+                       default=True,
+                       help="the .par vehicle with what the model can take of it: table tyres "
+                            "(carpets, road friction, relaxation lengths, aligning moments), "
+                            "suspension tables, kinematics, parallel-axis inertias, lateral-"
+                            "roll coupling, aero (the default)")
+    group.add_argument("--basic-physics", dest="extended_physics", action="store_false",
+                       help="the .par reduced to the paper model's linear scalars only (the "
+                            "import before the extended physics; Magic Formula tyres)")

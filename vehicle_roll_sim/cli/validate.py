@@ -18,7 +18,12 @@ import time
 from pathlib import Path
 from typing import Any
 
-from vehicle_roll_sim.cli.options import CARSIM_RUN_HELP, add_command, add_json_flag
+from vehicle_roll_sim.cli.options import (
+    CARSIM_RUN_HELP,
+    add_command,
+    add_json_flag,
+    add_physics_flags,
+)
 from vehicle_roll_sim.errors import VrsInputError
 from vehicle_roll_sim.physics.engine import MODELS
 
@@ -39,9 +44,7 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--vehicle", type=Path, metavar="FILE",
                         help="vehicle file for every run (default: each run's Parsfile)")
     parser.add_argument("--model", choices=sorted(MODELS), default="14dof")
-    parser.add_argument("--extended-physics", action="store_true",
-                        help="the .par vehicle with its table tyres, parallel-axis inertias "
-                             "and lateral-roll coupling (vrs import-carsim --extended-physics)")
+    add_physics_flags(parser)
     parser.add_argument("--out", type=Path, metavar="DIR",
                         help="write an overlay PNG per run and validation.json here")
     add_json_flag(parser)

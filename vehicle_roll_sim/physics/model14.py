@@ -164,6 +164,7 @@ from vehicle_roll_sim.physics.tyre import N_TYRE_COEFFICIENTS, tyre_coefficients
 from vehicle_roll_sim.physics.tyre_table import (
     lag_rate,
     table_aligning_moment,
+    table_cornering_stiffness,
     table_tyre_forces,
 )
 
@@ -389,6 +390,18 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         omega = x[WHEEL_SPEED + i]
         kappa = (omega * radius - v_long) / v_den
         alpha = -math.atan(v_lat / v_den)
+        gamma = 0.0
+        solid = kc[K_SOLID_FRONT if i < 2 else K_SOLID_REAR] > 0.5
+        if kc[K_CAMBER_THRUST] != 0.0 or lean_radius != 0.0:
+            # inclination to the road, > 0 top to the right (about +x): the body's roll plus
+            # the wheel's camber against the body (top outward > 0)
+            if solid:
+                # a solid axle's wheels lean with the axle
+                j = UNSPRUNG_POSITION + (0 if i < 2 else 2)
+                gamma = (x[j] - x[j + 1]) / kc[K_TRACK_FRONT if i < 2 else K_TRACK_REAR]
+            else:
+                camber = camber_slope * jounce
+                gamma = phi - camber if left else phi + camber
         if table_tyres:
             # the tyre sees its lagged slip angle where it has a relaxation length:
             # d(alpha')/dt = (alpha - alpha') |v_x| / L (the kernel integrates it exactly)
@@ -400,23 +413,20 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
             else:
                 acc[LAGGED_SLIP_ANGLE + i] = rate * (alpha - lagged)
                 tyre_alpha = lagged
+            if kc[K_CAMBER_THRUST] != 0.0 and gamma != 0.0:
+                # camber thrust within the tyre's friction: the inclination acts as the slip
+                # angle that gives its thrust at small slip, added to the slip
+                c_alpha = table_cornering_stiffness(kc, K_TYRE_TABLE, i, fz)
+                if c_alpha > 0.0:
+                    tyre_alpha -= kc[K_CAMBER_THRUST] * fz * gamma / c_alpha
             fx, fy, slope = table_tyre_forces(kc, K_TYRE_TABLE, i, fz, kappa, tyre_alpha)
             yaw_moment += table_aligning_moment(kc, K_TYRE_TABLE, i, fz, tyre_alpha)
         else:
             acc[LAGGED_SLIP_ANGLE + i] = 0.0
             fx, fy, slope = tyre_forces(kc, K_TYRE, fz, kappa, alpha)
         if kc[K_CAMBER_THRUST] != 0.0 or lean_radius != 0.0:
-            # inclination to the road, > 0 top to the right (about +x): the body's roll plus
-            # the wheel's camber against the body (top outward > 0)
-            solid = kc[K_SOLID_FRONT if i < 2 else K_SOLID_REAR] > 0.5
-            if solid:
-                # a solid axle's wheels lean with the axle
-                j = UNSPRUNG_POSITION + (0 if i < 2 else 2)
-                gamma = (x[j] - x[j + 1]) / kc[K_TRACK_FRONT if i < 2 else K_TRACK_REAR]
-            else:
-                camber = camber_slope * jounce
-                gamma = phi - camber if left else phi + camber
-            fy -= kc[K_CAMBER_THRUST] * fz * gamma
+            if not table_tyres:
+                fy -= kc[K_CAMBER_THRUST] * fz * gamma
             if lean_radius != 0.0 and not solid:
                 # the contact point of a leaning wheel: its lowest point, r_loaded sin(gamma)
                 # to the left of the wheel centre; the load there is a roll moment about +x

@@ -412,6 +412,16 @@ def table_aligning_moment(tb: np.ndarray, start: int, wheel: int, fz: float,
 
 
 @nb.njit(cache=True, inline="always")
+def table_cornering_stiffness(tb: np.ndarray, start: int, wheel: int, fz: float) -> float:
+    """A wheel's lateral carpet's cornering stiffness at a load, N/rad (with the road's
+    friction ratio: the similarity scaling keeps the slip stiffness)."""
+    if fz <= 0.0:
+        return 0.0
+    o = start + int(tb[start + TABLE_LATERAL_OFFSET + wheel])
+    return _carpet_stiffness(tb, o, fz)
+
+
+@nb.njit(cache=True, inline="always")
 def lag_rate(tb: np.ndarray, start: int, wheel: int, slip_angle: float, fz: float,
              speed: float) -> float:
     """``|v_x| / L``, 1/s, of a wheel's lagged slip angle (``tb[start:]`` the table block);
