@@ -64,7 +64,7 @@ def _component(r: Reduction, name: str, index: tuple[int, int], x_dim: Dimension
     return Curve((0.0, 1.0), (constant.value, constant.value))
 
 
-def _number(r: Reduction, name: str, index: tuple[int, int], dim: Dimension,
+def _number(r: Reduction, name: str, index: tuple[int, ...], dim: Dimension,
             default: float, records: list[dict[str, Any]]) -> float:
     quantity = r.reducer.optional(name, index, dim, default)
     records.extend(quantity.inputs)

@@ -249,13 +249,17 @@ def coefficients(params: VehicleParameters) -> np.ndarray:
 def initial_state(params: VehicleParameters, initial_speed: float,
                   road_height: np.ndarray | None = None,
                   road_rate: np.ndarray | None = None) -> np.ndarray:
-    """Equilibrium driving straight at ``initial_speed`` (m/s) on the road under the wheels.
+    """The start driving straight at ``initial_speed`` (m/s) on the road under the wheels.
 
-    With ``road_height`` (FL, FR, RL, RR, m) the wheels rest on it (tyres at their static
-    deflection) and the body is displaced rigidly by the heave, roll and pitch of the plane
-    that fits the four contact points best (least squares; a warped road leaves its warp in
-    the springs). ``road_rate`` (m/s, the road's vertical speed under each wheel: a grade
-    climbed at speed) sets the matching vertical velocities. A flat road at zero height gives
+    CarSim's start: the body level in roll at its design attitude over the road, every
+    spring at its design (static) length, and the tyres taking up the road under each wheel
+    (in CarSim's rough-road run the four jounces are 0 and the roll is 0 at t = 0 although
+    the road under the wheels is uneven by 2 mm; the body then settles within 0.1 s).
+    ``road_height`` (FL, FR, RL, RR, m, absolute) sets the heave and pitch of the plane
+    that fits the four contact points best (least squares: a run on a hill starts on the
+    hill, nose up on a climb), the roll stays 0; ``road_rate`` (m/s, the road's vertical
+    speed under each wheel: a grade climbed at speed) sets the matching heave and pitch
+    rates. The unsprung masses move with their body corners. A flat road at zero height gives
     the zero state.
     """
     x = np.zeros(N_STATES)
@@ -267,14 +271,14 @@ def initial_state(params: VehicleParameters, initial_speed: float,
                          params.track_rear / 2, -params.track_rear / 2])
     # corner i of the body moves by heave + y_i roll - x_i pitch
     design = np.column_stack([np.ones(4), corner_y, -corner_x])
-    for road, body, wheels in ((road_height, (HEAVE, ROLL_ANGLE, PITCH_ANGLE),
-                                UNSPRUNG_POSITION),
-                               (road_rate, (HEAVE_RATE, ROLL_RATE, PITCH_RATE),
-                                UNSPRUNG_VELOCITY)):
+    for road, (heave, pitch), wheels in ((road_height, (HEAVE, PITCH_ANGLE), UNSPRUNG_POSITION),
+                                         (road_rate, (HEAVE_RATE, PITCH_RATE),
+                                          UNSPRUNG_VELOCITY)):
         if road is not None and np.any(road != 0.0):
             fit, *_ = np.linalg.lstsq(design, road, rcond=None)
-            x[list(body)] = fit
-            x[wheels:wheels + 4] = road
+            x[heave] = fit[0]
+            x[pitch] = fit[2]
+            x[wheels:wheels + 4] = fit[0] - corner_x * fit[2]
     return x
 
 

@@ -147,21 +147,19 @@ def coefficients(params: VehicleParameters) -> np.ndarray:
 def initial_state(params: VehicleParameters, initial_speed: float,
                   road_height: np.ndarray | None = None,
                   road_rate: np.ndarray | None = None) -> np.ndarray:
-    """Equilibrium at ``initial_speed`` on the road under the wheels (FL, FR, RL, RR, m):
-    each lumped side rests on the mean of its two road heights, the body on the line
-    through both sides (see :func:`vehicle_roll_sim.physics.model14.initial_state`)."""
+    """The start at ``initial_speed`` on the road under the wheels (FL, FR, RL, RR, m), as
+    the 14-DOF model's (:func:`vehicle_roll_sim.physics.model14.initial_state`): the body
+    level in roll at the mean road height, both lumped sides' springs at their design length,
+    the tyres taking up each side's road."""
+    del params  # the start does not depend on the vehicle
     x = np.zeros(N_STATES)
     x[LONGITUDINAL_SPEED] = initial_speed
-    half_track = 0.25 * (params.track_front + params.track_rear)
-    for road, body, wheels in ((road_height, (HEAVE, ROLL_ANGLE), UNSPRUNG_POSITION),
-                               (road_rate, (HEAVE_RATE, ROLL_RATE), UNSPRUNG_VELOCITY)):
+    for road, heave, wheels in ((road_height, HEAVE, UNSPRUNG_POSITION),
+                                (road_rate, HEAVE_RATE, UNSPRUNG_VELOCITY)):
         if road is not None and np.any(road != 0.0):
-            left = 0.5 * (road[0] + road[2])
-            right = 0.5 * (road[1] + road[3])
-            x[body[0]] = 0.5 * (left + right)
-            x[body[1]] = (left - right) / (2.0 * half_track)
-            x[wheels] = left
-            x[wheels + 1] = right
+            x[heave] = float(np.mean(road))
+            x[wheels] = x[heave]
+            x[wheels + 1] = x[heave]
     return x
 
 
