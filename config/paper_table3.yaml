@@ -63,6 +63,10 @@
     tyre_camber_stiffness: 0.0  # camber thrust per unit load: lateral force toward the side t
     solid_axle_front: 0.0  # 1: the front wheels lean with their axle (a solid axle: incl
     solid_axle_rear: 0.0  # 1: the rear wheels lean with their axle (solid axle), 0: wit
+    spring_track_front: 0.0  # solid front axle: lateral distance between its spring seats
+    spring_track_rear: 0.0  # the same for a solid rear axle
+    damper_track_front: 0.0  # solid front axle: lateral distance between its dampers
+    damper_track_rear: 0.0  # the same for a solid rear axle
     contact_lean_radius: 0.0  # free tyre radius for the contact point of a leaning wheel: t
     unsprung_cg_height_front: 0.0  # height above the ground of the front unsprung masses' CG: t
     unsprung_cg_height_rear: 0.0  # the same for the rear unsprung masses

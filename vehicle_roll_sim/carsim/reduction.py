@@ -45,6 +45,7 @@ from vehicle_roll_sim.carsim.reduction_quantities import (
     provenance,
 )
 from vehicle_roll_sim.carsim.reduction_relaxation import relaxation_lengths
+from vehicle_roll_sim.carsim.reduction_solid_axle import solid_axle_seats
 from vehicle_roll_sim.carsim.reduction_suspension import (
     anti_roll_stiffness,
     calculated_roll_stiffness,
@@ -133,7 +134,7 @@ def vehicle_parameters(par: ParFile, *, extended: bool = False) -> CarsimVehicle
         _inertias_about_the_model_axes(reduction)
         suspension_kinematics(reduction)
         tyres = tyre_tables(par)
-        suspension = suspension_tables(reduction)
+        suspension = solid_axle_seats(reduction, suspension_tables(reduction))
     tables = None
     if tyres is not None:
         tables, records, rule = tyres

@@ -162,7 +162,9 @@ K_CONTACT_LEAN = 62  # m, free tyre radius for the contact point of a leaning wh
 #: the wheel centre): the load acts (R0 - Fz / k_t) sin(inclination) to the side
 K_UNSPRUNG_CG_HEIGHT = 63  # 2 (front, rear), m: the unsprung masses' CG height (0: their
 #: lateral inertia reaches the tyres at the roll centre, the paper's model)
-K_TYRE = 65  # Magic Formula tyre block
+K_SPRING_TRACK = 65  # 2 (front, rear), m: a solid axle's spring-seat spacing (0: at wheels)
+K_DAMPER_TRACK = 67  # 2 (front, rear), m: a solid axle's damper spacing (0: at the wheels)
+K_TYRE = 69  # Magic Formula tyre block
 N_COEFFICIENTS = K_TYRE + N_TYRE_COEFFICIENTS
 #: A table-tyre vehicle's table block (tyre_table.TyreTables.packed) follows at N_COEFFICIENTS.
 K_TYRE_TABLE = N_COEFFICIENTS

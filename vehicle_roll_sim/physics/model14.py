@@ -101,6 +101,7 @@ from vehicle_roll_sim.physics.layout import (
     K_CORNER_X,
     K_CORNER_Y,
     K_DAMPER,
+    K_DAMPER_TRACK,
     K_DRAG,
     K_DRIVE_FRONT,
     K_LATERAL_ROLL_COUPLING,
@@ -118,6 +119,7 @@ from vehicle_roll_sim.physics.layout import (
     K_SOLID_REAR,
     K_SPEED_GAIN,
     K_SPRING,
+    K_SPRING_TRACK,
     K_SPRUNG_MASS,
     K_STATIC_LOAD,
     K_STEERING_RATIO,
@@ -158,7 +160,10 @@ from vehicle_roll_sim.physics.suspension_table import (
     SUSP_ROLL_CENTRE,
     aux_roll,
     corner_force,
+    damper_force,
     roll_centre_migration,
+    spring_force,
+    stop_force,
 )
 from vehicle_roll_sim.physics.tyre import N_TYRE_COEFFICIENTS, tyre_coefficients, tyre_forces
 from vehicle_roll_sim.physics.tyre_table import (
@@ -237,6 +242,10 @@ def coefficients(params: VehicleParameters) -> np.ndarray:
     kc[K_CONTACT_LEAN] = p.contact_lean_radius
     kc[K_UNSPRUNG_CG_HEIGHT] = p.unsprung_cg_height_front
     kc[K_UNSPRUNG_CG_HEIGHT + 1] = p.unsprung_cg_height_rear
+    kc[K_SPRING_TRACK] = p.spring_track_front if p.solid_axle_front > 0.5 else 0.0
+    kc[K_SPRING_TRACK + 1] = p.spring_track_rear if p.solid_axle_rear > 0.5 else 0.0
+    kc[K_DAMPER_TRACK] = p.damper_track_front if p.solid_axle_front > 0.5 else 0.0
+    kc[K_DAMPER_TRACK + 1] = p.damper_track_rear if p.solid_axle_rear > 0.5 else 0.0
     if p.tyre_tables is not None:
         kc[K_TYRE_MODEL] = 1.0
         kc = np.concatenate([kc, p.tyre_tables.packed()])
@@ -509,6 +518,42 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         mu_r = (kc[K_UNSPRUNG_MASS + 2] + kc[K_UNSPRUNG_MASS + 3]) * a_y * through_r
         link_f += mu_f * (kc[K_UNSPRUNG_CG_HEIGHT] - kc[K_ROLL_CENTRE_FRONT]) / t_f
         link_r += mu_r * (kc[K_UNSPRUNG_CG_HEIGHT + 1] - kc[K_ROLL_CENTRE_REAR]) / t_r
+    # a solid axle with its springs and dampers at their seats: each seat's force, at its
+    # lateral position y between the rigid axle and the body (spring at +-s/2, damper at
+    # +-d/2; a spacing of 0 puts it at the wheel)
+    seat_spring_0 = seat_spring_1 = seat_spring_2 = seat_spring_3 = 0.0
+    seat_damper_0 = seat_damper_1 = seat_damper_2 = seat_damper_3 = 0.0
+    for axle in range(2):
+        s_track = kc[K_SPRING_TRACK + axle]
+        d_track = kc[K_DAMPER_TRACK + axle]
+        if s_track <= 0.0 and d_track <= 0.0:
+            continue
+        first = 2 * axle
+        track = kc[K_TRACK_FRONT + axle]
+        x_a = kc[K_CORNER_X + first]
+        z_l = x[UNSPRUNG_POSITION + first]
+        z_r = x[UNSPRUNG_POSITION + first + 1]
+        v_l = x[UNSPRUNG_VELOCITY + first]
+        v_r = x[UNSPRUNG_VELOCITY + first + 1]
+        for side in range(2):
+            sign = 1.0 if side == 0 else -1.0
+            y_s = 0.5 * sign * (s_track if s_track > 0.0 else track)
+            y_d = 0.5 * sign * (d_track if d_track > 0.0 else track)
+            spring_deflection = (0.5 * (z_l + z_r) + y_s * (z_l - z_r) / track
+                                 - (z + y_s * phi - x_a * theta))
+            damper_rate = (0.5 * (v_l + v_r) + y_d * (v_l - v_r) / track
+                           - (zd + y_d * phid - x_a * thetad))
+            fs = spring_force(kc, susp, first + side, kc[K_SPRING + first + side],
+                              spring_deflection)
+            fd = damper_force(kc, susp, first + side, kc[K_DAMPER + first + side], damper_rate)
+            if first + side == 0:
+                seat_spring_0, seat_damper_0 = fs, fd
+            elif first + side == 1:
+                seat_spring_1, seat_damper_1 = fs, fd
+            elif first + side == 2:
+                seat_spring_2, seat_damper_2 = fs, fd
+            else:
+                seat_spring_3, seat_damper_3 = fs, fd
     for i in range(4):
         xi = kc[K_CORNER_X + i]
         yi = kc[K_CORNER_Y + i]
@@ -516,15 +561,41 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         zud = x[UNSPRUNG_VELOCITY + i]
         deflection = zu - (z + yi * phi - xi * theta)
         deflection_rate = zud - (zd + yi * phid - xi * thetad)
-        if susp > 0:
-            f_s = corner_force(kc, susp, i, kc[K_SPRING + i], kc[K_DAMPER + i], deflection,
-                               deflection_rate)
-        else:
-            f_s = kc[K_SPRING + i] * deflection + kc[K_DAMPER + i] * deflection_rate
-        heave_force += f_s
-        roll_moment += yi * f_s
-        pitch_moment -= xi * f_s
         left = i == 0 or i == 2
+        axle = 0 if i < 2 else 1
+        s_track = kc[K_SPRING_TRACK + axle]
+        d_track = kc[K_DAMPER_TRACK + axle]
+        if s_track > 0.0 or d_track > 0.0:
+            track = kc[K_TRACK_FRONT + axle]
+            sign = 1.0 if left else -1.0
+            y_s = 0.5 * (s_track if s_track > 0.0 else track)
+            y_d = 0.5 * (d_track if d_track > 0.0 else track)
+            if axle == 0:
+                fs_l, fs_r, fd_l, fd_r = seat_spring_0, seat_spring_1, seat_damper_0, seat_damper_1
+            else:
+                fs_l, fs_r, fd_l, fd_r = seat_spring_2, seat_spring_3, seat_damper_2, seat_damper_3
+            own_s = fs_l if left else fs_r
+            own_d = fd_l if left else fd_r
+            stop = stop_force(kc, susp, i, deflection)
+            f_s = own_s + own_d + stop
+            heave_force += f_s
+            roll_moment += sign * (y_s * own_s + y_d * own_d) + yi * stop
+            pitch_moment -= xi * f_s
+            # the rigid axle shares each seat's force between its wheels by the lever rule
+            w_s = y_s / track
+            w_d = y_d / track
+            f_wheel = (stop + 0.5 * (fs_l + fs_r) + sign * w_s * (fs_l - fs_r)
+                       + 0.5 * (fd_l + fd_r) + sign * w_d * (fd_l - fd_r))
+        else:
+            if susp > 0:
+                f_s = corner_force(kc, susp, i, kc[K_SPRING + i], kc[K_DAMPER + i], deflection,
+                                   deflection_rate)
+            else:
+                f_s = kc[K_SPRING + i] * deflection + kc[K_DAMPER + i] * deflection_rate
+            heave_force += f_s
+            roll_moment += yi * f_s
+            pitch_moment -= xi * f_s
+            f_wheel = f_s
         if i < 2:
             bar_force = -bar_f / t_f if left else bar_f / t_f
             link_force = link_f if left else -link_f
@@ -555,7 +626,7 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
             roll_moment -= yi * jack
             pitch_moment += xi * jack
         tyre_force = ch[CH_NORMAL_FORCE + i] - kc[K_STATIC_LOAD + i]
-        acc[UNSPRUNG_VELOCITY + i] = ((tyre_force - f_s + bar_force + link_force)
+        acc[UNSPRUNG_VELOCITY + i] = ((tyre_force - f_wheel + bar_force + link_force)
                                       / kc[K_UNSPRUNG_MASS + i])
         ch[CH_UNSPRUNG_POSITION + i] = zu
         ch[CH_UNSPRUNG_VELOCITY + i] = zud

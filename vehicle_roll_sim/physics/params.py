@@ -237,6 +237,18 @@ class VehicleParameters:
     solid_axle_rear: float = _p(0.0, "1", "1: the rear wheels lean with their axle (solid "
                                 "axle), 0: with the body", 0.0, 1.0,
                                 carsim="L_SPRINGS / M_US_AXLE present", source="0: independent")
+    spring_track_front: float = _p(0.0, "m", "solid front axle: lateral distance between "
+                                   "its spring seats; the springs act there, between axle "
+                                   "and body, and spring_stiffness_f* are the seat rates. 0: "
+                                   "the springs act at the wheels (wheel rates)", 0.0, 5.0,
+                                   carsim="L_SPRINGS(1)", source="0: at the wheels")
+    spring_track_rear: float = _p(0.0, "m", "the same for a solid rear axle", 0.0, 5.0,
+                                  carsim="L_SPRINGS(2)", source="0: at the wheels")
+    damper_track_front: float = _p(0.0, "m", "solid front axle: lateral distance between its "
+                                   "dampers (damping_f* at the dampers); 0: at the wheels",
+                                   0.0, 5.0, carsim="L_DAMPERS(1)", source="0: at the wheels")
+    damper_track_rear: float = _p(0.0, "m", "the same for a solid rear axle", 0.0, 5.0,
+                                  carsim="L_DAMPERS(2)", source="0: at the wheels")
     contact_lean_radius: float = _p(0.0, "m", "free tyre radius for the contact point of a "
                                     "leaning wheel: the tyre's load acts (R - Fz / k_t) "
                                     "sin(inclination to the road) beside the wheel centre, "

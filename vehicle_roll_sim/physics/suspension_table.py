@@ -296,6 +296,37 @@ def corner_force(tb: np.ndarray, start: int, corner: int, stiffness: float, damp
 
 
 @nb.njit(cache=True, inline="always")
+def spring_force(tb: np.ndarray, start: int, corner: int, stiffness: float,
+                 deflection: float) -> float:
+    """A corner's spring alone (its curve, or linear without one), > 0 up on the body."""
+    o = int(tb[start + SUSP_SPRING + corner]) if start > 0 else 0
+    if o > 0:
+        return stiffness * _curve_value(tb, start + o, deflection)
+    return stiffness * deflection
+
+
+@nb.njit(cache=True, inline="always")
+def damper_force(tb: np.ndarray, start: int, corner: int, damping: float, rate: float) -> float:
+    """A corner's damper alone (its curve, or linear without one), > 0 up on the body."""
+    o = int(tb[start + SUSP_DAMPER + corner]) if start > 0 else 0
+    if o > 0:
+        return damping * _curve_value(tb, start + o, rate)
+    return damping * rate
+
+
+@nb.njit(cache=True, inline="always")
+def stop_force(tb: np.ndarray, start: int, corner: int, deflection: float) -> float:
+    """A corner's jounce and rebound stops at the wheel's deflection (0 without tables)."""
+    if start <= 0:
+        return 0.0
+    if deflection > tb[start + SUSP_JOUNCE_GAP + corner]:
+        return _curve_value(tb, start + int(tb[start + SUSP_JOUNCE_STOP + corner]), deflection)
+    if deflection < tb[start + SUSP_REBOUND_GAP + corner]:
+        return _curve_value(tb, start + int(tb[start + SUSP_REBOUND_STOP + corner]), deflection)
+    return 0.0
+
+
+@nb.njit(cache=True, inline="always")
 def aux_roll(tb: np.ndarray, start: int, axle: int, relative_roll: float) -> float:
     """The axle's auxiliary roll curve, normalised (slope 1 at 0), at ``phi - phi_axle``."""
     o = int(tb[start + SUSP_AUX + axle])

@@ -1,0 +1,143 @@
+"""Model terms brought in for CarSim vehicles, each against its own physics: a solid axle's
+springs and dampers at their seats, camber thrust within the tyre's friction, and the start
+on an uneven road (body level, springs at design, tyres taking up the road)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from vehicle_roll_sim.physics.engine import initial_state, simulate
+from vehicle_roll_sim.physics.layout import (
+    HEAVE,
+    PITCH_ANGLE,
+    ROLL_ANGLE,
+    UNSPRUNG_POSITION,
+)
+from vehicle_roll_sim.physics.params import VehicleParameters
+from vehicle_roll_sim.physics.scenarios import make_scenario
+
+PARAMS = VehicleParameters().replace(solid_axle_rear=1.0)
+
+
+@pytest.mark.parametrize("scenario", ["roll_bump", "dlc"])
+def test_seats_at_the_wheels_are_the_wheel_model(scenario: str) -> None:
+    inputs = make_scenario(scenario, PARAMS)
+    wheels = simulate(PARAMS, inputs, model="14dof")
+    seats = simulate(PARAMS.replace(spring_track_rear=PARAMS.track_rear,
+                                    damper_track_rear=PARAMS.track_rear), inputs, model="14dof")
+    np.testing.assert_allclose(seats.roll_angle, wheels.roll_angle, rtol=0, atol=1e-12)
+
+
+def _body_forces(params: VehicleParameters, rear_left: float, rear_right: float
+                 ) -> tuple[float, float]:
+    """Heave force and roll moment on the body (N, N m) with the rear wheels displaced
+    (m, up) and everything else at rest, from the model's own right-hand side."""
+    from vehicle_roll_sim.physics import model14
+    from vehicle_roll_sim.physics.layout import (
+        HEAVE_RATE,
+        IN_TARGET_SPEED,
+        N_CHANNELS,
+        N_INPUTS,
+        N_STATES,
+        ROLL_RATE,
+    )
+
+    kc = model14.coefficients(params)
+    x = model14.initial_state(params, 0.0)
+    x[UNSPRUNG_POSITION + 2] = rear_left
+    x[UNSPRUNG_POSITION + 3] = rear_right
+    u_in = np.zeros(N_INPUTS)
+    u_in[1] = u_in[2] = 0.0
+    u_in[IN_TARGET_SPEED] = 0.0
+    acc = np.zeros(N_STATES)
+    model14.evaluate(kc, x, u_in, acc, np.zeros(4), np.zeros(4), np.zeros(4),
+                     np.zeros(N_CHANNELS))
+    heave = acc[HEAVE_RATE] * params.sprung_mass
+    roll = acc[ROLL_RATE] * params.roll_inertia - params.roll_stiffness * 0.0
+    return float(heave), float(roll)
+
+
+def test_seat_rates_carry_heave_at_the_seats_and_roll_over_the_seat_spacing() -> None:
+    """Rear springs at 60 % of the track, rates k_s: the rear axle lifted by d pushes the
+    body up by 2 k_s d (the seats move with the axle), rolled by phi_a it rolls the body by
+    2 k_s (s/2)^2 phi_a (plus the bar, the same in both models); the wheel model with wheel
+    rates k_s (s/T)^2 gives the same roll moment and (s/T)^2 of the heave force."""
+    ratio = 0.6
+    k_seat = 60_000.0
+    spacing = ratio * PARAMS.track_rear
+    seats = PARAMS.replace(spring_track_rear=spacing, spring_stiffness_rl=k_seat,
+                           spring_stiffness_rr=k_seat)
+    wheels = PARAMS.replace(spring_stiffness_rl=k_seat * ratio**2,
+                            spring_stiffness_rr=k_seat * ratio**2)
+    lift = 0.01
+    heave_seats, _ = _body_forces(seats, lift, lift)
+    heave_wheels, _ = _body_forces(wheels, lift, lift)
+    assert heave_seats == pytest.approx(2 * k_seat * lift, rel=1e-9)
+    assert heave_wheels == pytest.approx(2 * k_seat * ratio**2 * lift, rel=1e-9)
+    phi_a = math.radians(2.0)
+    half = 0.5 * PARAMS.track_rear * phi_a
+    _, roll_seats = _body_forces(seats, half, -half)
+    _, roll_wheels = _body_forces(wheels, half, -half)
+    bar = PARAMS.roll_stiffness * (1.0 - PARAMS.roll_stiffness_front_share) * phi_a
+    assert roll_seats - bar == pytest.approx(2 * k_seat * (spacing / 2) ** 2 * phi_a, rel=1e-6)
+    assert roll_wheels == pytest.approx(roll_seats, rel=1e-9)
+
+
+def test_camber_thrust_of_a_table_tyre_stays_within_its_friction() -> None:
+    """At small slip the inclination adds K Fz gamma, as the linear camber thrust; at a slip
+    past the carpet's peak it adds (almost) nothing: the tyre cannot exceed its friction."""
+    from test_tyre_table import TABLES  # the Magic Formula as a carpet
+
+    base = VehicleParameters().with_tyre_tables(TABLES)
+    cambered = base.replace(tyre_camber_stiffness=0.8)
+    from vehicle_roll_sim.physics import model14
+    from vehicle_roll_sim.physics.layout import (
+        CH_LATERAL_FORCE,
+        IN_ROAD_WHEEL_ANGLE_FL,
+        IN_TARGET_SPEED,
+        N_CHANNELS,
+        N_STATES,
+    )
+
+    def lateral_force(params: VehicleParameters, steer: float, roll: float) -> float:
+        kc = model14.coefficients(params)
+        x = model14.initial_state(params, 20.0)
+        x[ROLL_ANGLE] = roll
+        u_in = np.zeros(11)
+        u_in[IN_ROAD_WHEEL_ANGLE_FL] = steer
+        u_in[IN_ROAD_WHEEL_ANGLE_FL + 1] = steer
+        u_in[IN_TARGET_SPEED] = 20.0
+        acc = np.zeros(N_STATES)
+        ch = np.zeros(N_CHANNELS)
+        model14.evaluate(kc, x, u_in, acc, np.zeros(4), np.zeros(4), np.zeros(4), ch)
+        return float(ch[CH_LATERAL_FORCE])
+
+    gamma = math.radians(1.0)  # body roll: the FL wheel's top leans right
+    fz = VehicleParameters().replace().total_mass  # not used; loads come from the model
+    del fz
+    small = math.radians(0.3)
+    thrust_small = lateral_force(cambered, small, gamma) - lateral_force(base, small, gamma)
+    kc = model14.coefficients(cambered)
+    from vehicle_roll_sim.physics.layout import K_STATIC_LOAD
+    linear = -0.8 * kc[K_STATIC_LOAD] * gamma
+    assert thrust_small == pytest.approx(linear, rel=0.02)
+    big = math.radians(15.0)
+    thrust_big = lateral_force(cambered, big, gamma) - lateral_force(base, big, gamma)
+    assert abs(thrust_big) < 0.1 * abs(linear)
+
+
+def test_the_start_on_an_uneven_road_is_level_with_springs_at_design() -> None:
+    """CarSim's start (its rough-road run has roll 0 and the four jounces 0 at t = 0 on a
+    road uneven by 2 mm): the body level in roll, heave and pitch on the road's plane, the
+    unsprung masses at their body corners, the tyres taking up the rest."""
+    road = np.array([0.0, -0.0022, -0.0008, -0.0016])
+    x = initial_state(PARAMS, "14dof", 0.0, road)
+    a, b = PARAMS.cg_to_front_axle, PARAMS.cg_to_rear_axle
+    assert x[ROLL_ANGLE] == 0.0
+    corner_x = np.array([a, a, -b, -b])
+    np.testing.assert_allclose(x[UNSPRUNG_POSITION:UNSPRUNG_POSITION + 4],
+                               x[HEAVE] - corner_x * x[PITCH_ANGLE], atol=1e-15)
+    assert x[HEAVE] == pytest.approx(float(np.mean(road)), abs=2e-4)
