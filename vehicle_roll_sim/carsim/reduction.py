@@ -102,9 +102,11 @@ def vehicle_parameters(par: ParFile, *, extended: bool = False) -> CarsimVehicle
     Parameters whose keywords are missing are left out (the model keeps its defaults).
     Unusable units or tables that a rule needs raise :class:`CarsimError`.
 
-    ``extended`` adds what the default vehicle leaves out (opt-in until it beats the default
-    on every shared run; README "CarSim fidelity"): the table tyres with the road's
-    friction, the parallel-axis terms of IXX_SU and IYY_SU and the lateral-roll coupling.
+    ``extended`` adds what the basic vehicle leaves out (the CLI's default; README "CarSim
+    fidelity", docs/carsim.md "Extended import"): the table tyres with the road's friction,
+    relaxation lengths and aligning moments, the suspension tables and kinematics, the
+    parallel-axis terms of IXX_SU and IYY_SU, the lateral-roll coupling, solid axles at their
+    seats, aero. This function's default stays the basic vehicle.
     """
     reduction = Reduction(Reducer(par))
     for ours, keyword, dim, si_unit in _BODY_SCALARS:
