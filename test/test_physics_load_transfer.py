@@ -205,10 +205,12 @@ def test_extended_cclass_dlc_load_transfer_and_roll() -> None:
     metrics = validate_run(run).metrics
     assert metrics is not None
     roll = metrics.as_dict()["roll"]
-    # before these terms: 6.3 % of the peak, peak ratio 0.876
-    assert roll["error_pct_of_peak"] < 4.6
+    # before these terms: 6.3 % of the peak, peak ratio 0.876; the targets: <= 5 %,
+    # >= 0.99, Ay <= 5 % (README: 4.2 %, 0.997, 3.8 %, peak 3.35 / 3.27 deg)
+    assert roll["error_pct_of_peak"] < 4.5
     assert roll["correlation"] > 0.996
-    assert 0.97 < roll["peak_ratio"] < 1.02
+    assert 0.97 < roll["peak_ratio"] < 1.03
+    assert metrics.as_dict()["lateral_acceleration"]["error_pct_of_peak"] < 4.2
 
 
 def test_migration_curves_round_trip_through_the_vehicle_file(tmp_path: Path) -> None:

@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vehicle_roll_sim.carsim.reduction import read_vehicle_parameters
-from vehicle_roll_sim.errors import CarsimError, ParameterError
+from vehicle_roll_sim.carsim.reduction import CarsimFallbackWarning, read_vehicle_parameters
+from vehicle_roll_sim.errors import ParameterError
 from vehicle_roll_sim.physics.engine import simulate
 from vehicle_roll_sim.physics.params import PARAMETER_NAMES, VehicleParameters
 from vehicle_roll_sim.physics.scenarios import make_scenario
@@ -169,5 +169,14 @@ def test_unsupported_damper_offset_names_file_line_keyword(tmp_path: Path) -> No
     par.write_text(text, encoding="utf-8")
     line = next(i for i, row in enumerate(text.splitlines(), 1)
                 if row.startswith("FD_OFFSET(1,1)"))
-    with pytest.raises(CarsimError, match=rf"LastRun_echo.par: line {line}: FD_OFFSET\(1,1\)"):
-        read_vehicle_parameters(par, extended=True)
+    # the suspension tables use it, so they are left out (named, with file, line and
+    # keyword) and the vehicle imports with the basic dampers: a vehicle that imports with
+    # the basic rules does not fail with the extended ones
+    with pytest.warns(CarsimFallbackWarning,
+                      match=rf"LastRun_echo.par: line {line}: FD_OFFSET\(1,1\)"):
+        vehicle = read_vehicle_parameters(par, extended=True)
+    assert vehicle.suspension_tables is None
+    assert vehicle.tyre_tables is not None  # the other extended parts stay
+    assert len(vehicle.left_out) == 1 and "suspension tables" in vehicle.left_out[0]
+    basic = read_vehicle_parameters(par)
+    assert vehicle.parameters["damping_fl"] == basic.parameters["damping_fl"]

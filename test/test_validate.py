@@ -351,3 +351,26 @@ def test_failed_simulation_exits_1_and_reports_the_others(
     assert Path(report["runs"][0]["plot"]).is_file()  # CarSim's curves alone
     assert captured.err.strip().splitlines()[-1] == (
         "vrs validate: failed: dlc120_dclass: t = 0.000 s: all four wheels left the ground")
+
+
+# README "CarSim fidelity", last column: roll error % of peak, correlation, Ay error % of peak
+# (None: the run has no Ay), with the default (extended) import. Pinned within 0.3 % / 0.002
+# so a change to the physics or the import that moves them is seen and the table updated.
+FIDELITY_PINS = {
+    "dlc120_dclass": (6.8, 0.992, 5.2),
+    "export_csv_dlc120_cclass": (4.2, 0.997, 3.8),
+    "twist_road_6kmh_pickup": (6.7, 0.995, None),
+    "vhf_rough_road_accel": (6.9, 0.980, 20.0),
+}
+
+
+@pytest.mark.parametrize("name", sorted(FIDELITY_PINS))
+def test_readme_fidelity_table(name: str) -> None:
+    run = validation.prepare_run(need(CARSIM / name), extended_physics=True)
+    result = validation.validate_run(run).as_dict()
+    roll_pct, corr, ay_pct = FIDELITY_PINS[name]
+    assert result["roll"]["error_pct_of_peak"] == pytest.approx(roll_pct, abs=0.3)
+    assert result["roll"]["correlation"] == pytest.approx(corr, abs=0.002)
+    if ay_pct is not None:
+        assert result["lateral_acceleration"]["error_pct_of_peak"] == pytest.approx(ay_pct,
+                                                                                   abs=0.3)

@@ -13,9 +13,11 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -61,6 +63,8 @@ from vehicle_roll_sim.physics.params import VehicleParameters
 from vehicle_roll_sim.physics.suspension_table import SuspensionTables
 from vehicle_roll_sim.physics.tyre_table import TyreTables
 
+_T = TypeVar("_T")
+
 _STEERING_ANGLE_SLOPE = functools.partial(
     centre_slope, window=STEERING_WINDOW_ANGLE, what="angle"
 )
@@ -94,6 +98,33 @@ class CarsimVehicle:
     vehicle: str | None = None
     tyre_tables: TyreTables | None = None
     suspension_tables: SuspensionTables | None = None
+    #: extended features left out because the file's data for them could not be used, each
+    #: "feature: the reason" (the vehicle keeps the basic treatment of that part)
+    left_out: tuple[str, ...] = ()
+
+
+class CarsimFallbackWarning(UserWarning):
+    """An extended-import feature left out: its data could not be used (the message names
+    the file, line, keyword and the basic treatment kept)."""
+
+
+def _optional_step(r: Reduction, left_out: list[str], feature: str,
+                   step: Callable[[], _T]) -> _T | None:
+    """Run one extended step; if the file's data for it cannot be used (``CarsimError``),
+    undo what it wrote, note why and go on with the basic treatment: a vehicle that imports
+    with the basic rules must not fail to import with the extended ones."""
+    params, prov = dict(r.params), dict(r.provenance)
+    try:
+        return step()
+    except CarsimError as err:
+        r.params.clear()
+        r.params.update(params)
+        r.provenance.clear()
+        r.provenance.update(prov)
+        message = f"{feature} left out (the basic treatment kept): {err}"
+        left_out.append(message)
+        warnings.warn(message, CarsimFallbackWarning, stacklevel=2)
+        return None
 
 
 def vehicle_parameters(par: ParFile, *, extended: bool = False) -> CarsimVehicle:
@@ -132,23 +163,32 @@ def vehicle_parameters(par: ParFile, *, extended: bool = False) -> CarsimVehicle
     calculated_roll_stiffness(reduction)
     tyres = None
     suspension = None
+    left_out: list[str] = []
     if extended:
         _inertias_about_the_model_axes(reduction)
-        suspension_kinematics(reduction)
-        tyres = tyre_tables(par)
-        suspension = solid_axle_seats(reduction, suspension_tables(reduction))
+        _optional_step(reduction, left_out, "suspension kinematics (TOE, CAMBER, KGAMMA, "
+                       "aero, H_WC, R0)", lambda: suspension_kinematics(reduction))
+        tyres = _optional_step(reduction, left_out, "table tyres (FY/FX/MZ_TIRE_CARPET)",
+                               lambda: tyre_tables(par))
+        suspension = _optional_step(
+            reduction, left_out, "suspension tables (FS, FD, stops, MX_AUX, roll centre)",
+            lambda: suspension_tables(reduction))
+        suspension = _optional_step(
+            reduction, left_out, "solid axles at their seats (L_SPRINGS, L_DAMPERS)",
+            lambda: solid_axle_seats(reduction, suspension)) or suspension
     tables = None
     if tyres is not None:
         tables, records, rule = tyres
         reduction.provenance["tyre_model"] = provenance(1.0, records, rule, "", par.path)
-        relaxation = relaxation_lengths(reduction)
+        relaxation = _optional_step(reduction, left_out, "relaxation lengths (L_RELAX_Y)",
+                                    lambda: relaxation_lengths(reduction))
         if relaxation is not None:
             lengths, records, rule = relaxation
             tables = dataclasses.replace(tables, relaxation_y=lengths)  # type: ignore[arg-type]
             reduction.provenance["tyre_relaxation"] = provenance(1.0, records, rule, "",
                                                                  par.path)
     return CarsimVehicle(reduction.params, reduction.provenance, par.path, par.title, par.vehicle,
-                         tables, suspension)
+                         tables, suspension, tuple(left_out))
 
 
 def _inertias_about_the_model_axes(r: Reduction) -> None:
