@@ -141,3 +141,37 @@ def test_the_start_on_an_uneven_road_is_level_with_springs_at_design() -> None:
     np.testing.assert_allclose(x[UNSPRUNG_POSITION:UNSPRUNG_POSITION + 4],
                                x[HEAVE] - corner_x * x[PITCH_ANGLE], atol=1e-15)
     assert x[HEAVE] == pytest.approx(float(np.mean(road)), abs=2e-4)
+
+
+def test_a_coarse_table_gives_its_local_slope_not_its_overall_line() -> None:
+    """With no rows within the +-10 mm window but one on each side of design, the slope is
+    through the nearest rows: the D-Class rear toe table (rows every 15 mm) has a local
+    slope of -0.0014 deg/mm at design, while a line through all its rows has the other sign."""
+    from vehicle_roll_sim.carsim.reduction_fits import KINEMATICS_SLOPE
+
+    x = np.array([-0.045, -0.030, -0.015, 0.0, 0.015, 0.030, 0.045])
+    y = np.array([-0.5, -0.2, 0.019492, 0.0, -0.021118, 0.3, 0.9])
+    slope, rule = KINEMATICS_SLOPE(x, y)
+    assert slope == pytest.approx((-0.021118 - 0.019492) / 0.030)
+    assert "nearest" in rule
+
+
+CARSIM = __import__("pathlib").Path(__file__).resolve().parents[2] / "shared" / "carsim"
+
+
+@pytest.mark.skipif(not (CARSIM / "dlc120_dclass").is_dir(), reason="no ../shared/carsim")
+def test_camber_and_toe_tables_become_curves_against_jounce() -> None:
+    from vehicle_roll_sim.carsim.reduction import read_vehicle_parameters
+
+    par = next((CARSIM / "dlc120_dclass").glob("*_echo.par"))
+    vehicle = read_vehicle_parameters(par, extended=True)
+    tables = vehicle.suspension_tables
+    assert tables is not None
+    # CAMBER_TABLE(1,1) row "40, -0.355097" (mm, deg) and TOE_TABLE(2,1) "45, -0.059255":
+    # the natural spline passes through its rows
+    assert tables.camber[0](0.040) == pytest.approx(math.radians(-0.355097), rel=1e-6)
+    assert tables.toe[2](0.045) == pytest.approx(math.radians(-0.059255), rel=1e-6)
+    assert tables.toe[0] is not None and tables.camber[3] is not None
+    # the scalar stays the local slope at design (-0.0014 deg/mm = -0.0236 rad/m)
+    assert vehicle.parameters["toe_jounce_rear"] == pytest.approx(
+        math.radians((-0.021118 - 0.019492) / 30.0) * 1000.0, rel=1e-6)

@@ -105,7 +105,8 @@ def tables_from_mapping(data: Mapping[str, Any], *, source: str) -> TyreTables:
 
 
 AXLE_NAMES = ("front", "rear")
-_CORNER_SLOTS = ("spring", "damper", "jounce_stop", "rebound_stop", "roll_centre")
+_CORNER_SLOTS = ("spring", "damper", "jounce_stop", "rebound_stop", "roll_centre", "camber",
+                 "toe")
 
 
 def suspension_to_mapping(tables: SuspensionTables) -> dict[str, Any]:
@@ -138,7 +139,8 @@ def suspension_from_mapping(data: Mapping[str, Any], *, source: str) -> Suspensi
             jounce_stop=curves("jounce_stop", WHEELS),
             rebound_stop=curves("rebound_stop", WHEELS),
             aux_roll=curves("aux_roll", AXLE_NAMES), source=str(data.get("source", "")),
-            roll_centre=curves("roll_centre", WHEELS))
+            roll_centre=curves("roll_centre", WHEELS), camber=curves("camber", WHEELS),
+            toe=curves("toe", WHEELS))
     except (KeyError, TypeError, ValueError, AttributeError) as err:
         raise ParameterError(f"{source}: not suspension tables (spring, damper, jounce_stop, "
                              f"rebound_stop, roll_centre per wheel fl, fr, rl, rr and aux_roll "

@@ -25,9 +25,22 @@ DAMPER_GRID_POINTS = 201  # damper and anti-roll tables: points of the uniform g
 def ls_line(
     x: np.ndarray, y: np.ndarray, centre: float, window: float, what: str
 ) -> tuple[float, str]:
-    """Least-squares line (with intercept) through the rows with |x - centre| <= window."""
+    """Least-squares line (with intercept) through the rows with |x - centre| <= window;
+    where fewer than two rows (or rows on one side only) lie in the window, through the
+    nearest row on each side of the centre (and a row at it): the table's local slope, not
+    a line over the whole table (a toe table with rows every 15 mm over +-150 mm has a
+    local slope of the opposite sign to its overall line)."""
     mask = np.abs(x - centre) <= window * (1 + 1e-9)
-    if np.count_nonzero(mask) < 2:
+    below = np.flatnonzero(x < centre)
+    above = np.flatnonzero(x > centre)
+    one_sided = not (np.any(mask & (x < centre)) and np.any(mask & (x > centre)))
+    if (np.count_nonzero(mask) < 2 or one_sided) and below.size and above.size:
+        mask = np.abs(x - centre) <= 1e-12 * max(1.0, abs(centre))
+        mask[below[np.argmax(x[below])]] = True
+        mask[above[np.argmin(x[above])]] = True
+        used = (f"the {np.count_nonzero(mask)} rows nearest {_fmt_window(centre, what)} "
+                f"(none within +-{_fmt_window(window, what)} on both sides)")
+    elif np.count_nonzero(mask) < 2:
         mask = np.ones_like(x, dtype=bool)
         used = f"all {x.size} rows"
     else:

@@ -50,7 +50,7 @@ def suspension_kinematics(r: Reduction) -> None:
     """Apply every rule of this module and the aerodynamics of :mod:`.reduction_aero` (each
     left out when its keywords are absent)."""
     for axle_name, axle in AXLES:
-        if _solid_axle(r, axle):
+        if solid_axle(r, axle):
             r.put(f"solid_axle_{axle_name}", 1.0, [],
                   f"1: a solid axle {axle} (L_SPRINGS or M_US_AXLE({axle}) present); its wheels "
                   "lean with the axle", "1")
@@ -90,12 +90,13 @@ def _contact_lean(r: Reduction) -> None:
           "centre", "m")
 
 
-def _solid_axle(r: Reduction, axle: int) -> bool:
+def solid_axle(r: Reduction, axle: int) -> bool:
+    """A solid axle: L_SPRINGS or M_US_AXLE given for it."""
     return r.par.get("L_SPRINGS", axle) is not None or r.par.get("M_US_AXLE", axle) is not None
 
 
 def _jounce_slope(r: Reduction, name: str, family: str, what: str, axle: int) -> None:
-    if _solid_axle(r, axle):
+    if solid_axle(r, axle):
         raise Missing("solid axle")
     slopes: list[float] = []
     inputs: list[dict[str, Any]] = []

@@ -273,9 +273,9 @@ def _slope_points(fn: _Function) -> tuple[np.ndarray, np.ndarray] | None:
 def _roll_centre(r: Reduction, axle: int, side: int) -> Curve | None:
     # pylint: disable=import-outside-toplevel
     from vehicle_roll_sim.carsim.reduction import _loaded_radius
-    from vehicle_roll_sim.carsim.reduction_kinematics import _solid_axle
+    from vehicle_roll_sim.carsim.reduction_kinematics import solid_axle
 
-    if _solid_axle(r, axle):
+    if solid_axle(r, axle):
         return None
     index = (axle, side)
     try:
@@ -316,6 +316,25 @@ def _roll_centre(r: Reduction, axle: int, side: int) -> Curve | None:
                   "roll-centre migration")
 
 
+def _kinematic_curve(r: Reduction, family: str, axle: int, side: int) -> Curve | None:
+    """CAMBER or TOE of an independent corner as a curve against jounce (rad, CarSim's
+    signs: camber top outward, toe-in > 0), less its value at design; None for a solid
+    axle or where the function is not a TABLE (its design slope stays the scalar)."""
+    from vehicle_roll_sim.carsim.reduction_kinematics import solid_axle
+
+    if solid_axle(r, axle):
+        return None
+    try:
+        fn = _Function(r, family, (axle, side), LENGTH, ANGLE)
+    except Missing:
+        return None
+    if not fn.is_table or fn.x is None or fn.y is None:
+        return None
+    curve = _curve(r, fn, fn.x, fn.y, family.lower())
+    at_design = curve(0.0)
+    return _curve(r, fn, fn.x, fn.y - at_design, family.lower())
+
+
 def suspension_tables(r: Reduction) -> SuspensionTables | None:
     """The run's suspension tables, with the scalars they scale set to their design slopes
     (provenance per scalar); None when every element is linear."""
@@ -324,6 +343,8 @@ def suspension_tables(r: Reduction) -> SuspensionTables | None:
     jounce: list[Curve | None] = []
     rebound: list[Curve | None] = []
     roll_centre: list[Curve | None] = []
+    camber: list[Curve | None] = []
+    toe: list[Curve | None] = []
     for corner, (axle, side) in CORNERS:
         for rule_fn, out, name, unit in ((_spring, springs, "spring_stiffness", "N/m"),
                                          (_damper, dampers, "damping", "N s/m")):
@@ -342,6 +363,8 @@ def suspension_tables(r: Reduction) -> SuspensionTables | None:
         jounce.append(_stop(r, axle, side, "F_JNC_STOP", "CMP_JSTOP"))
         rebound.append(_stop(r, axle, side, "F_REB_STOP", "CMP_RSTOP"))
         roll_centre.append(_roll_centre(r, axle, side))
+        camber.append(_kinematic_curve(r, "CAMBER", axle, side))
+        toe.append(_kinematic_curve(r, "TOE", axle, side))
     aux = [_aux(r, axle) for _, axle in AXLES]
     if any(c is not None for c in aux) and "roll_stiffness" in r.params:
         slopes = []
@@ -367,7 +390,8 @@ def suspension_tables(r: Reduction) -> SuspensionTables | None:
     try:
         tables = SuspensionTables(tuple(springs), tuple(dampers), tuple(jounce),
                                   tuple(rebound), tuple(aux), source=str(r.par.path),
-                                  roll_centre=tuple(roll_centre))
+                                  roll_centre=tuple(roll_centre), camber=tuple(camber),
+                                  toe=tuple(toe))
     except ParameterError as err:
         raise CarsimError(f"{r.par.path}: suspension tables: {err}") from err
     return None if tables.empty else tables

@@ -157,10 +157,13 @@ from vehicle_roll_sim.physics.layout import (
 )
 from vehicle_roll_sim.physics.params import AIR_DENSITY, GRAVITY, VehicleParameters
 from vehicle_roll_sim.physics.suspension_table import (
+    SUSP_CAMBER,
     SUSP_ROLL_CENTRE,
+    SUSP_TOE,
     aux_roll,
     corner_force,
     damper_force,
+    kinematic_curve,
     roll_centre_migration,
     spring_force,
     stop_force,
@@ -384,9 +387,13 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         else:
             toe_slope = kc[K_TOE_REAR]
             camber_slope = kc[K_CAMBER_REAR]
-        if toe_slope != 0.0:
-            # toe-in turns a left wheel right and a right wheel left
-            delta += -toe_slope * jounce if left else toe_slope * jounce
+        susp_kin = int(kc[K_SUSPENSION_TABLE])
+        if toe_slope != 0.0 or (susp_kin > 0 and i >= 2 and kc[susp_kin + SUSP_TOE + i] > 0.0):
+            # toe-in turns a left wheel right and a right wheel left (a front toe curve
+            # applies only where the wheel angle is derived, as its slope)
+            toe = kinematic_curve(kc, susp_kin if (i >= 2 or toe_slope != 0.0) else 0,
+                                  SUSP_TOE, i, jounce, toe_slope)
+            delta += -toe if left else toe
         if i < 2 or delta != 0.0:
             cd = math.cos(delta)
             sd = math.sin(delta)
@@ -413,7 +420,7 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
                 j = UNSPRUNG_POSITION + (0 if i < 2 else 2)
                 gamma = (x[j] - x[j + 1]) / kc[K_TRACK_FRONT if i < 2 else K_TRACK_REAR]
             else:
-                camber = camber_slope * jounce
+                camber = kinematic_curve(kc, susp_kin, SUSP_CAMBER, i, jounce, camber_slope)
                 gamma = phi - camber if left else phi + camber
         if table_tyres:
             # the tyre sees its lagged slip angle where it has a relaxation length:

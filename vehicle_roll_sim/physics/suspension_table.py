@@ -58,7 +58,9 @@ SUSP_AUX = 16  # 2 (front, rear)
 SUSP_JOUNCE_GAP = 18  # 4, m
 SUSP_REBOUND_GAP = 22  # 4, m
 SUSP_ROLL_CENTRE = 26  # 4: the roll-centre migration curves
-SUSP_HEADER = 30
+SUSP_CAMBER = 30  # 4: camber (top outward, rad) against jounce
+SUSP_TOE = 34  # 4: toe-in (rad) against jounce
+SUSP_HEADER = 38
 
 
 @dataclass(frozen=True)
@@ -176,9 +178,14 @@ class SuspensionTables:
     aux_roll: tuple[Curve | None, ...] = (None, None)
     source: str = ""
     roll_centre: tuple[Curve | None, ...] = (None,) * 4
+    #: camber against the body (top outward > 0, rad) and toe-in (rad) against jounce, 0 at
+    #: 0, per corner (absolute; None: the scalar slope camber/toe_jounce_<axle>)
+    camber: tuple[Curve | None, ...] = (None,) * 4
+    toe: tuple[Curve | None, ...] = (None,) * 4
 
     def __post_init__(self) -> None:
-        for name in ("spring", "damper", "jounce_stop", "rebound_stop", "roll_centre"):
+        for name in ("spring", "damper", "jounce_stop", "rebound_stop", "roll_centre",
+                     "camber", "toe"):
             object.__setattr__(self, name, _optional4(getattr(self, name), name))
         if len(self.aux_roll) != 2:
             raise ParameterError("suspension tables: aux_roll needs one entry per axle "
@@ -195,10 +202,11 @@ class SuspensionTables:
                 if name != "damper" and abs(curve(0.0)) > 1e-6 * max(map(abs, curve.y)):
                     raise ParameterError(f"suspension table {name}[{i}]: must be 0 at the "
                                          f"design point (got {curve(0.0):g})")
-        for i, curve in enumerate(self.roll_centre):
-            if curve is not None and abs(curve(0.0)) > 1e-9:
-                raise ParameterError(f"suspension table roll_centre[{i}]: must be 0 at the "
-                                     f"design point (got {curve(0.0):g})")
+        for name in ("roll_centre", "camber", "toe"):
+            for i, curve in enumerate(getattr(self, name)):
+                if curve is not None and abs(curve(0.0)) > 1e-9:
+                    raise ParameterError(f"suspension table {name}[{i}]: must be 0 at the "
+                                         f"design point (got {curve(0.0):g})")
         for name, jounce in (("jounce_stop", True), ("rebound_stop", False)):
             for curve in getattr(self, name):
                 if curve is not None:
@@ -208,7 +216,7 @@ class SuspensionTables:
     def empty(self) -> bool:
         return all(c is None for c in (*self.spring, *self.damper, *self.jounce_stop,
                                        *self.rebound_stop, *self.aux_roll,
-                                       *self.roll_centre))
+                                       *self.roll_centre, *self.camber, *self.toe))
 
     def design_slopes(self) -> dict[str, list[float | None]]:
         """Each scaled curve's slope at design (what the importer sets the scalars to)."""
@@ -224,7 +232,8 @@ class SuspensionTables:
                  (self.jounce_stop, SUSP_JOUNCE_STOP, False),
                  (self.rebound_stop, SUSP_REBOUND_STOP, False),
                  (self.aux_roll, SUSP_AUX, True),
-                 (self.roll_centre, SUSP_ROLL_CENTRE, False))
+                 (self.roll_centre, SUSP_ROLL_CENTRE, False),
+                 (self.camber, SUSP_CAMBER, False), (self.toe, SUSP_TOE, False))
         for curves, slot, normalised in slots:
             for i, curve in enumerate(curves):
                 if curve is None:
@@ -333,6 +342,18 @@ def aux_roll(tb: np.ndarray, start: int, axle: int, relative_roll: float) -> flo
     if o > 0:
         return _curve_value(tb, start + o, relative_roll)
     return relative_roll
+
+
+@nb.njit(cache=True, inline="always")
+def kinematic_curve(tb: np.ndarray, start: int, slot: int, corner: int, deflection: float,
+                    slope: float) -> float:
+    """A corner's camber or toe (``slot`` SUSP_CAMBER or SUSP_TOE) at ``deflection``: its
+    curve where it has one, else ``slope x deflection``."""
+    if start > 0:
+        o = int(tb[start + slot + corner])
+        if o > 0:
+            return _curve_value(tb, start + o, deflection)
+    return slope * deflection
 
 
 @nb.njit(cache=True, inline="always")
