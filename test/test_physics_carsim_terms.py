@@ -175,3 +175,18 @@ def test_camber_and_toe_tables_become_curves_against_jounce() -> None:
     # the scalar stays the local slope at design (-0.0014 deg/mm = -0.0236 rad/m)
     assert vehicle.parameters["toe_jounce_rear"] == pytest.approx(
         math.radians((-0.021118 - 0.019492) / 30.0) * 1000.0, rel=1e-6)
+
+
+@pytest.mark.skipif(not (CARSIM / "twist_road_6kmh_pickup").is_dir(), reason="no ../shared/carsim")
+def test_a_solid_axles_roll_centre_comes_from_its_lateral_kinematics() -> None:
+    """SUSP_Y_AXLE_ROLL(1) rows "1.6668, -2.8181" (deg, mm): -0.0969 m/rad at 0; the axle
+    pivots that far above its wheel centres (H_WC 402 mm): 0.499 m."""
+    from vehicle_roll_sim.carsim.reduction import read_vehicle_parameters
+
+    par = next((CARSIM / "twist_road_6kmh_pickup").glob("*_echo.par"))
+    extended = read_vehicle_parameters(par, extended=True).parameters
+    slope = -2.8181e-3 / math.radians(1.6668)  # the rows at +-1.6668 deg are symmetric
+    assert extended["roll_centre_height_front"] == pytest.approx(0.402 - slope, rel=1e-6)
+    assert extended["roll_centre_height_rear"] == pytest.approx(0.402 - slope, rel=1e-6)
+    basic = read_vehicle_parameters(par).parameters
+    assert "roll_centre_height_front" not in basic  # the basic import leaves them out

@@ -47,7 +47,10 @@ from vehicle_roll_sim.carsim.reduction_quantities import (
     provenance,
 )
 from vehicle_roll_sim.carsim.reduction_relaxation import relaxation_lengths
-from vehicle_roll_sim.carsim.reduction_solid_axle import solid_axle_seats
+from vehicle_roll_sim.carsim.reduction_solid_axle import (
+    solid_axle_roll_centres,
+    solid_axle_seats,
+)
 from vehicle_roll_sim.carsim.reduction_suspension import (
     anti_roll_stiffness,
     calculated_roll_stiffness,
@@ -165,9 +168,11 @@ def vehicle_parameters(par: ParFile, *, extended: bool = False) -> CarsimVehicle
     suspension = None
     left_out: list[str] = []
     if extended:
-        _inertias_about_the_model_axes(reduction)
         _optional_step(reduction, left_out, "suspension kinematics (TOE, CAMBER, KGAMMA, "
                        "aero, H_WC, R0)", lambda: suspension_kinematics(reduction))
+        _optional_step(reduction, left_out, "solid axles' roll centres (SUSP_Y_AXLE_ROLL)",
+                       lambda: solid_axle_roll_centres(reduction))
+        _inertias_about_the_model_axes(reduction)
         tyres = _optional_step(reduction, left_out, "table tyres (FY/FX/MZ_TIRE_CARPET)",
                                lambda: tyre_tables(par))
         suspension = _optional_step(

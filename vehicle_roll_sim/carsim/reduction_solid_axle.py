@@ -11,14 +11,23 @@ by that factor (0.46 on the pickup). The extended vehicle puts them where they a
 * The spring and damper tables go to the seat the same way: a wheel-curve point (q, F)
   becomes (q L / L_TRACK, F L_TRACK / L), so each seat force is the table's at the seat's own
   travel. The stops stay at the wheels (their travel is given per unit wheel jounce).
+* ``roll_centre_height_<axle>``: ``H_WC(a)`` (mean of left and right) minus the slope of
+  ``SUSP_Y_AXLE_ROLL(a)`` at 0 (m per rad, over ``ROLL_SCALE_AXLE_Y``): the axle's lateral
+  movement against the body's roll relative to the axle (CarSim's sign, measured in the
+  pickup run: the front axle moves 0.0955 m/rad to the left per unit of its own roll against
+  the body, the table's slope is -0.0969 m/rad), so the axle pivots about a point that far
+  above its wheel centres (pickup: 0.402 + 0.097 = 0.499 m). The default import leaves the
+  roll centres of solid axles out (the model's defaults).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 
-from vehicle_roll_sim.carsim.reduction_quantities import AXLES, Reduction
-from vehicle_roll_sim.carsim.units import LENGTH
+from vehicle_roll_sim.carsim.reduction_fits import centre_slope, mean
+from vehicle_roll_sim.carsim.reduction_quantities import AXLES, Missing, Reduction, attempt
+from vehicle_roll_sim.carsim.units import ANGLE, LENGTH
 from vehicle_roll_sim.physics.suspension_table import Curve, SuspensionTables
 
 _SEATS = (("spring", "L_SPRINGS", "spring_stiffness"), ("damper", "L_DAMPERS", "damping"))
@@ -70,3 +79,35 @@ def solid_axle_seats(r: Reduction, tables: SuspensionTables | None) -> Suspensio
         return None
     return dataclasses.replace(tables, spring=tuple(slots["spring"]),
                                damper=tuple(slots["damper"]))
+
+
+#: the axle-roll window of the SUSP_Y_AXLE_ROLL slope at 0
+AXLE_ROLL_WINDOW = math.radians(2.0)
+
+
+def _roll_centre(r: Reduction, axle_name: str, axle: int) -> None:
+    if r.params.get(f"solid_axle_{axle_name}", 0.0) < 0.5:
+        raise Missing("independent suspension")
+    slope, rule = r.reducer.function_slope(
+        "SUSP_Y_AXLE_ROLL", (axle,), ANGLE, LENGTH,
+        lambda x, y: centre_slope(x, y, window=AXLE_ROLL_WINDOW, what="angle"))
+    inputs = list(slope.inputs)
+    value = slope.value
+    scale = r.par.get("ROLL_SCALE_AXLE_Y", axle)
+    if scale is not None and scale.value not in (None, 0.0):
+        value /= float(scale.value)
+    heights: list[float] = []
+    for side in (1, 2):
+        quantity = r.reducer.scalar("H_WC", (axle, side), LENGTH)
+        heights.append(quantity.value)
+        inputs.extend(quantity.inputs)
+    r.put(f"roll_centre_height_{axle_name}", mean(heights) - value, inputs,
+          f"solid axle: H_WC({axle},1|2) (mean) - slope of SUSP_Y_AXLE_ROLL({axle}) at 0 "
+          f"({rule}; over ROLL_SCALE_AXLE_Y): the axle's pivot above its wheel centres", "m")
+
+
+def solid_axle_roll_centres(r: Reduction) -> None:
+    """Each solid axle's roll-centre height from its lateral kinematics (left out where
+    ``SUSP_Y_AXLE_ROLL`` or ``H_WC`` is absent)."""
+    for axle_name, axle in AXLES:
+        attempt(_roll_centre, r, axle_name, axle)
