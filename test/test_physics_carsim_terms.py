@@ -190,3 +190,17 @@ def test_a_solid_axles_roll_centre_comes_from_its_lateral_kinematics() -> None:
     assert extended["roll_centre_height_rear"] == pytest.approx(0.402 - slope, rel=1e-6)
     basic = read_vehicle_parameters(par).parameters
     assert "roll_centre_height_front" not in basic  # the basic import leaves them out
+
+
+@pytest.mark.parametrize(("run", "share"), [("vhf_rough_road_accel", 0.0),
+                                            ("export_csv_dlc120_cclass", 1.0),
+                                            ("twist_road_6kmh_pickup", 0.5)])
+def test_the_driven_axles_come_from_the_powertrain(run: str, share: float) -> None:
+    """INSTALL_POWERTRAIN 2 (the hybrid: rear-wheel drive), 1 (front), 3 (all-wheel drive,
+    R_REAR_BIAS(3) 0.5 to the rear)."""
+    from vehicle_roll_sim.carsim.reduction import read_vehicle_parameters
+
+    if not (CARSIM / run).is_dir():
+        pytest.skip("no ../shared/carsim")
+    par = next((CARSIM / run).glob("*_echo.par"))
+    assert read_vehicle_parameters(par, extended=True).parameters["drive_front_share"] == share

@@ -359,8 +359,8 @@ def test_failed_simulation_exits_1_and_reports_the_others(
 FIDELITY_PINS = {
     "dlc120_dclass": (5.8, 0.994, 4.0),
     "export_csv_dlc120_cclass": (4.1, 0.997, 3.8),
-    "twist_road_6kmh_pickup": (2.9, 1.000, None),
-    "vhf_rough_road_accel": (6.9, 0.980, 19.9),
+    "twist_road_6kmh_pickup": (2.8, 1.000, None),
+    "vhf_rough_road_accel": (5.7, 0.987, 17.6),
 }
 
 

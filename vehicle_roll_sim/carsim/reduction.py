@@ -22,6 +22,7 @@ from typing import Any, TypeVar
 import numpy as np
 
 from vehicle_roll_sim.carsim.par_file import ParFile, read_par, vehicle_name_from_folder
+from vehicle_roll_sim.carsim.reduction_drive import drive_share
 from vehicle_roll_sim.carsim.reduction_fits import (
     KINEMATICS_SLOPE,
     KINEMATICS_WINDOW,
@@ -172,6 +173,7 @@ def vehicle_parameters(par: ParFile, *, extended: bool = False) -> CarsimVehicle
                        "aero, H_WC, R0)", lambda: suspension_kinematics(reduction))
         _optional_step(reduction, left_out, "solid axles' roll centres (SUSP_Y_AXLE_ROLL)",
                        lambda: solid_axle_roll_centres(reduction))
+        attempt(drive_share, reduction)
         _inertias_about_the_model_axes(reduction)
         tyres = _optional_step(reduction, left_out, "table tyres (FY/FX/MZ_TIRE_CARPET)",
                                lambda: tyre_tables(par))
