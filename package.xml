@@ -25,8 +25,13 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-psutil</exec_depend>
-  <!-- numba, pymoo, rosbags, mcap and mcap-ros2-support have no rosdep keys everywhere:
-       install them with pip (pinned in requirements.txt). -->
+  <!-- rosdep keys of the Python packages that rosdistro has: numba from apt; rosbags and
+       mcap-ros2-support (which pulls in mcap) are pip keys. pymoo and mcap itself have no
+       key, nor dask (optional, for tuning on a Dask cluster). README "With ROS 2 from apt"
+       installs them and the pip keys into a venv, not the system Python (PEP 668). -->
+  <exec_depend>python3-numba</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>mcap-ros2-support</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>

@@ -34,6 +34,12 @@ setup(
         *data_tree("bags"),
     ],
     install_requires=["setuptools"],
+    # `test`: what colcon's pytest step looks for (`colcon test` then runs pytest on test/);
+    # `dask`: `vrs tune --dask` (pinned as in requirements-dask.txt).
+    extras_require={
+        "test": ["pytest", "hypothesis"],
+        "dask": ["dask[distributed]==2026.11.0"],
+    },
     zip_safe=False,
     maintainer="vehicle_roll_sim maintainers",
     maintainer_email="maintainers@vehicle-roll-sim.dev",

@@ -3,8 +3,9 @@
 #
 #   tools  cmake, a C and C++ compiler, make and python3.11 (apt-get installs what is
 #          missing when running as root; otherwise one line names what to install)
-#   venv   .venv with the pinned requirements.txt, requirements-dev.txt and
-#          requirements-bench.txt (constraints: requirements-lock.txt), then the ROS wheels'
+#   venv   .venv with the pinned requirements.txt, requirements-dev.txt,
+#          requirements-bench.txt and requirements-dask.txt (constraints:
+#          requirements-lock.txt), then the ROS wheels'
 #          exported CMake files are pointed at this machine's Python and NumPy headers
 #          (scripts/fix_wheel_cmake.py)
 #   build  colcon build --base-paths . msg_defs --symlink-install into install/
@@ -129,10 +130,13 @@ step_tools() {
 
 # ----------------------------------------------------------------------------------- venv
 # requirement_files: the -r files of this distribution's venv. Jazzy's venv is given
-# requirements.txt without its ros-* lines (the Kilted wheels); see step_venv.
+# requirements.txt without its ros-* lines (the Kilted wheels); see step_venv. The optional
+# Dask extra (requirements-dask.txt) goes into Kilted's venv only: Jazzy runs the node tests.
 requirement_files() {
     [ "$DISTRO" = jazzy ] && echo requirements-jazzy.txt
     echo requirements.txt requirements-dev.txt requirements-bench.txt
+    [ "$DISTRO" = kilted ] && echo requirements-dask.txt
+    return 0
 }
 
 # constraint_file: the lock used as pip constraints (Jazzy before its first `make lock

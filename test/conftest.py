@@ -25,7 +25,7 @@ os.environ.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
 # The tests that start node processes or use rclpy, marked `ros` here by file name: `make
 # test` runs them on Jazzy as well (pytest -m ros in .venv-jazzy), the whole suite on Kilted.
 ROS_TEST_FILES = (
-    "test_sim_node*.py", "test_interfaces_dds.py", "test_player_replay.py", "test_recorder.py",
+    "test_sim_node*.py", "test_interfaces_dds.py", "test_player_replay.py", "test_recorder*.py",
     "test_arb_controller.py", "test_tuner_node.py", "test_lockstep.py", "test_pacer.py",
     "test_node_main.py",
 )

@@ -83,6 +83,16 @@ def test_quick_selection_numbers_are_sane(capsys: pytest.CaptureFixture[str]) ->
         results["rtf_14dof_table"] / results["rtf_14dof_mf"], rel=1e-9)
     assert 0.05 < results["rtf_14dof_table_ratio"] < 5.0
     assert results["batch_threads"] >= 1.0
+    # issue 14: the batch of the paper's tests against single runs, in the same run
+    threads = results["batch_threads"]
+    assert results["batch_efficiency"] == pytest.approx(
+        results["batch_paper_sims_per_s"] / (threads * results["single_paper_sims_per_s"]),
+        rel=1e-9)
+    assert results["batch_scaling"] == pytest.approx(
+        results["batch_paper_sims_per_s"] / (threads * results["batch_paper_sims_per_s_1thread"]),
+        rel=1e-9)
+    assert 0.05 < results["batch_efficiency"] < 5.0 and 0.05 < results["batch_scaling"] < 5.0
+    assert 0.0 < results["batch_cpu_share"] < 1.5 and 0.0 < results["single_cpu_share"] < 1.5
     if math.isfinite(results["carsim_import_s"]):
         assert 0.0 < results["carsim_import_s"] < 30.0
         assert results["carsim_import_mb"] == pytest.approx(3.6, abs=0.1)
@@ -167,6 +177,8 @@ def test_reduced_run_gives_no_verdict(capsys: pytest.CaptureFixture[str]) -> Non
     results, table = _bench(capsys, "--only", "paper_scale_tuning", "--generations", "2")
     assert results["generations"] == 2 and results["evaluations"] == 60
     assert results["simulations"] == 120 and results["simulations_per_s"] > 1.0
+    assert 0.0 < results["paper_scale_vs_batch"] <= 1.0
+    assert results["paper_scale_batch_sims_per_s"] >= results["simulations_per_s"]
     verdict = results["targets"]["paper_scale_tune_s"]
     assert verdict["value"] == results["paper_scale_tune_s"] > 0.0
     assert verdict["meets"] is None and "reduced" in verdict["note"]

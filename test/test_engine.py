@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 
 from vehicle_roll_sim.errors import ScenarioError, SimulationDiverged
-from vehicle_roll_sim.physics.engine import Stepper, sample_inputs, simulate, simulate_batch
+from vehicle_roll_sim.physics.engine import (
+    Stepper,
+    batch_scenario,
+    sample_inputs,
+    simulate,
+    simulate_batch,
+    simulate_batches,
+)
 from vehicle_roll_sim.physics.layout import N_INPUTS
 from vehicle_roll_sim.physics.params import GRAVITY, VehicleParameters
 from vehicle_roll_sim.physics.scenarios import bump_road, make_scenario
@@ -36,6 +43,33 @@ def test_batch_equals_single_runs_and_reports_divergence() -> None:
     assert not batch.ok[2]
     with pytest.raises(SimulationDiverged, match=r"t = \d+\.\d+ s .*roll_angle="):
         simulate(sets[2], inputs)
+
+
+def test_batches_of_several_scenarios_equal_single_runs() -> None:
+    """One parallel call for two scenarios (jobs handed out one at a time across both): each
+    run bit for bit the single run, on one thread or two, a diverging set reported."""
+    slc, bump = make_scenario("slc", PARAMS), make_scenario("roll_bump", PARAMS)
+    sets = [PARAMS, PARAMS.replace(roll_inertia=500.0, damping_fl=600.0),
+            PARAMS.replace(roll_stiffness=0.0, spring_stiffness_fl=1000.0,
+                           spring_stiffness_fr=1000.0, spring_stiffness_rl=1000.0,
+                           spring_stiffness_rr=1000.0, roll_inertia=10.0)]
+    times = np.linspace(0.5, 4.0, 36)
+    scenarios = [batch_scenario(slc), batch_scenario(bump, output_time=times,
+                                                     initial_speed=6.0)]
+    for workers in (1, 2):
+        first, second = simulate_batches(sets, scenarios, workers=workers,
+                                         channels=("roll_angle", "roll_rate"))
+        for n in range(2):
+            a = simulate(sets[n], slc)
+            b = simulate(sets[n], bump, output_time=times, initial_speed=6.0)
+            assert np.array_equal(first.roll_angle()[n], a.roll_angle)
+            assert np.array_equal(first.roll_rate()[n], a.roll_rate)
+            assert np.array_equal(second.roll_angle()[n], b.roll_angle)
+        assert np.array_equal(second.time, times)
+        assert first.ok.tolist() == [True, True, False]
+        assert np.isnan(first.roll_angle()[2, -1])
+        one = simulate_batch(sets, slc, workers=workers, channels=("roll_angle",))
+        assert np.array_equal(one.roll_angle(), first.roll_angle(), equal_nan=True)
 
 
 def test_outputs_are_resampled_at_requested_times() -> None:

@@ -145,7 +145,7 @@ def test_console_scripts_are_installed() -> None:
 def test_parameter_files_name_the_defaults() -> None:
     """recorder_node's example file lists the topics vrs record takes by default."""
     assert declared_types("recorder_node") == {"out": str, "topics": list,
-                                               "type_timeout": float}
+                                               "type_timeout": float, "max_buffer_s": float}
     data = yaml.safe_load((ROOT / "config" / "recorder_node.yaml").read_text())
     assert tuple(data["/**/recorder_node"]["ros__parameters"]["topics"]) == DEFAULT_TOPICS
 

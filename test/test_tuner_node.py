@@ -205,3 +205,28 @@ def test_bad_input_exits_2_with_one_line(ros_domain_id: int, node_log_dir: Path,
     errors = [line for line in tuner.log_text().splitlines() if line.strip()]
     errors = [line for line in errors if "[ERROR]" in line]
     assert len(errors) == 1 and message in errors[0], tuner.log_text()
+
+
+def test_two_nodes_answering_for_one_namespace_are_warned_about(
+        ros_domain_id: int, node_log_dir: Path, tmp_path: Path, small_config: Path) -> None:
+    """A second node named /dup/sim_node on the graph (here an in-test node without
+    services: sim_node itself refuses to start twice): the tuner warns when the sim node
+    joins."""
+    from rclpy.node import Node
+
+    with running_node(executable_command("sim_node", "--ros-args", "-r", "__ns:=/dup",
+                                         "-p", "mode:=lockstep"),
+                      domain_id=ros_domain_id, log_dir=node_log_dir, name="sim_dup",
+                      ready="sim_node ready"), \
+            ros_test_node(domain_id=ros_domain_id) as rt:
+        twin = Node("sim_node", namespace="/dup", context=rt.context,
+                    start_parameter_services=False)
+        try:
+            tuner = start_tuner(ros_domain_id, node_log_dir, small_config, tmp_path / "dup",
+                                "generations:=1", namespaces="[/dup]")
+            assert finish(tuner) == 0, tuner.log_tail()
+        finally:
+            twin.destroy_node()
+    warnings = [line for line in tuner.log_text().splitlines()
+                if "2 nodes on the graph are named /dup/sim_node" in line]
+    assert len(warnings) == 1 and "[WARN]" in warnings[0], tuner.log_tail()

@@ -36,6 +36,15 @@ class TuningConfigError(VrsInputError):
     """A tuning configuration is invalid (bounds, unknown parameter, missing bag)."""
 
 
+class OutputError(VrsInputError):
+    """An output file or folder cannot be created or filled (read-only, full disk); names
+    the path and the reason."""
+
+
+class NodeGraphError(VrsInputError):
+    """A node cannot join the ROS graph as configured: its fully qualified name is taken."""
+
+
 class SimulationDiverged(VrsError):
     """A run stopped because its state left the physical range (time and state in message)."""
 

@@ -103,5 +103,10 @@ def run_benchmarks(names: list[str] | None = None, **options: Any) -> dict[str, 
         sys.stderr.write(f"bench {name} ...\n")
         results.update(benchmark(**options))
         results[f"{name}_bench_s"] = time.perf_counter() - started
+    if "simulations_per_s" in results and "batch_paper_sims_per_s" in results:
+        # the tuning's rate over the batch benchmark's (taken minutes apart, under whatever
+        # load each saw; paper_scale_vs_batch compares the run with its own batches)
+        results["paper_scale_vs_batch_bench"] = (results["simulations_per_s"]
+                                                 / results["batch_paper_sims_per_s"])
     results["targets"] = evaluate_targets(results, reduced=reduced)
     return results

@@ -2,19 +2,27 @@
 
 from __future__ import annotations
 
+import time
+
 import numba as nb
 import numpy as np
 
 from vehicle_roll_sim.bench.timing import best_of
 from vehicle_roll_sim.carsim.reduction import read_vehicle_parameters
 from vehicle_roll_sim.paths import shared_carsim_dir
-from vehicle_roll_sim.physics.engine import simulate, simulate_batch
+from vehicle_roll_sim.physics.engine import (
+    batch_scenario,
+    simulate,
+    simulate_batch,
+    simulate_batches,
+)
 from vehicle_roll_sim.physics.params import VehicleParameters
 from vehicle_roll_sim.physics.scenarios import make_scenario
 from vehicle_roll_sim.physics.suspension_table import SuspensionTables
 from vehicle_roll_sim.physics.tyre import tyre_coefficients, tyre_forces
 from vehicle_roll_sim.physics.tyre_table import TyreCarpet, TyreTables
 from vehicle_roll_sim.series import InputSeries
+from vehicle_roll_sim.tuning.twin import twin_setup
 
 BENCH_SPEED_KMH = 70.0
 BENCH_DURATION = 10.0  # s
@@ -130,4 +138,69 @@ def bench_batch(*, n_sets: int = 120, repeats: int = 5) -> dict[str, float]:
 
     wall_table = best_of(repeats, once_table)
     return {"batch_sims_per_s": n_sets / wall, "batch_sims_per_s_table": n_sets / wall_table,
-            "batch_threads": float(nb.get_num_threads())}
+            "batch_threads": float(nb.get_num_threads()),
+            **bench_batch_efficiency(repeats=3 * repeats)}
+
+
+def bench_batch_efficiency(*, n_designs: int = 30, n_single: int = 4, repeats: int = 15
+                           ) -> dict[str, float]:
+    """The paper's tests (the twin DLC at 70 km/h and roll bump at 20 km/h, 10 s each, 14-DOF)
+    for one generation of the paper's tuning (``n_designs`` designs, both tests, roll angle
+    and rate kept: one ``simulate_batches`` call as the in-process tuner makes it) against
+    single runs of the same tests (``simulate``, one after the other, on one core), timed in
+    turns in this process so that both see the same machine load, best of ``repeats``.
+
+    ``batch_efficiency`` = batch simulations/s / (threads x single-run simulations/s), the
+    issue's figure; ``batch_scaling`` = the same batch on all threads over ``threads`` x the
+    same batch on one thread (like for like: parallel losses only, no per-run overheads).
+    ``batch_cpu_share``/``single_cpu_share``: how much of its cores each side got (on a
+    machine shared with other work the figures are only as good as these).
+    """
+    setup = twin_setup()
+    rng = np.random.default_rng(14)
+    designs = setup.lower + rng.uniform(size=(n_designs, setup.n_var)) * (
+        setup.upper - setup.lower)
+    params = [p for p in setup.parameter_sets(designs) if p is not None]
+    scenarios = [batch_scenario(case.inputs, model=setup.model, dt=setup.dt,
+                                output_time=case.output_time, initial_speed=case.start_speed)
+                 for case in setup.cases]
+    channels = ("roll_angle", "roll_rate")
+
+    def single() -> None:
+        for p in params[:n_single]:
+            for case in setup.cases:
+                simulate(p, case.inputs, model=setup.model, dt=setup.dt,
+                         output_time=case.output_time, initial_speed=case.start_speed)
+
+    def batch(workers: int | None = None) -> None:
+        results = simulate_batches(params, scenarios, model=setup.model, workers=workers,
+                                   channels=channels)
+        assert all(bool(r.ok.all()) for r in results)
+
+    single()
+    batch()  # warm-up
+    threads = nb.get_num_threads()
+    walls: dict[str, list[float]] = {"single": [], "batch": [], "batch_1": []}
+    shares: dict[str, list[float]] = {"single": [], "batch": []}
+    for _ in range(max(1, repeats)):
+        for name, run, cores in (("single", single, 1), ("batch", batch, threads),
+                                 ("batch_1", lambda: batch(1), 1)):
+            cpu = time.process_time()
+            walls[name].append(best_of(1, run))
+            if name in shares:
+                shares[name].append((time.process_time() - cpu) / (cores * walls[name][-1]))
+    n_batch = len(params) * len(scenarios)
+    single_rate = n_single * len(scenarios) / min(walls["single"])
+    batch_rate = n_batch / min(walls["batch"])
+    batch_1_rate = n_batch / min(walls["batch_1"])
+    return {"single_paper_sims_per_s": single_rate, "batch_paper_sims_per_s": batch_rate,
+            "batch_paper_sims_per_s_1thread": batch_1_rate,
+            "batch_efficiency": batch_rate / (threads * single_rate),
+            "batch_scaling": batch_rate / (threads * batch_1_rate),
+            # the medians' ratio: how the figure fares under the load of the moment
+            "batch_efficiency_median": float(np.median(walls["single"]) / (
+                threads * np.median(walls["batch"])) * n_batch / (n_single * len(scenarios))),
+            # the share of its cores each side got in its best repeat (CPU time over cores x
+            # wall): well below 1, other processes held the cores, not the batch's threads
+            "batch_cpu_share": shares["batch"][int(np.argmin(walls["batch"]))],
+            "single_cpu_share": shares["single"][int(np.argmin(walls["single"]))]}

@@ -15,12 +15,16 @@ TARGETS: dict[str, tuple[str, float]] = {
     "rtf_14dof": (">=", 3000.0),
     "rtf_4dof": (">=", 30000.0),
     "batch_sims_per_s": (">=", 600.0),
+    # issue 14: one generation of the paper's tests on all cores against single runs
+    "batch_efficiency": (">=", 0.95),
     "rtf_14dof_table_ratio": (">=", 0.67),  # issue 11: tables cost at most 1.5x the MF
     "ratio_vs_commonroad_mb": (">=", 100.0),
     # CommonRoad's answer checked: its peak roll within the tolerance of ours
     "commonroad_peak_roll_rel_diff": ("<=", PEAK_ROLL_TOLERANCE),
     "carsim_import_s": ("<=", 1.0),
     "paper_scale_tune_s": ("<=", 60.0),
+    # issue 14: the tuning's simulations/s within 10 % of its batches' rate
+    "paper_scale_vs_batch": (">=", 0.90),
     "tuner_node_paper_scale_s": ("<=", 600.0),
     "reset_run_scenario_median_ms": ("<=", 30.0),
     # the README's row: the player's lockstep_window 100
@@ -32,10 +36,11 @@ TARGETS: dict[str, tuple[str, float]] = {
 #: Which benchmark produces each target's number.
 TARGET_BENCHMARKS: dict[str, str] = {
     "rtf_14dof": "real_time_factor", "rtf_4dof": "real_time_factor",
-    "batch_sims_per_s": "batch", "rtf_14dof_table_ratio": "table_tyre",
+    "batch_sims_per_s": "batch", "batch_efficiency": "batch",
+    "rtf_14dof_table_ratio": "table_tyre",
     "ratio_vs_commonroad_mb": "commonroad",
     "commonroad_peak_roll_rel_diff": "commonroad", "carsim_import_s": "carsim_import",
-    "paper_scale_tune_s": "paper_scale_tuning",
+    "paper_scale_tune_s": "paper_scale_tuning", "paper_scale_vs_batch": "paper_scale_tuning",
     "tuner_node_paper_scale_s": "tuner_node_paper_scale",
     "reset_run_scenario_median_ms": "node_reset_run_scenario",
     "lockstep_replay_rtf_window100": "node_lockstep_replay",

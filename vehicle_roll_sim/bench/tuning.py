@@ -21,14 +21,19 @@ def paper_scale_benchmark(*, workers: int | None = None, generations: int | None
     Returns ``paper_scale_tune_s`` (wall time of the tuning run, benchmark generation and
     compilation excluded), ``paper_scale_tune_cpu_s`` (CPU time of all threads: on a
     machine shared with other work, ``cpu_s / cores`` is what the run costs),
-    ``evaluations`` (designs), ``simulations``, ``generations``, ``simulations_per_s`` and
-    ``hypervolume``.
+    ``evaluations`` (designs), ``simulations``, ``generations``, ``simulations_per_s``,
+    ``hypervolume``, and how close the run comes to its batches' own rate:
+    ``paper_scale_batch_sims_per_s`` (simulations over the time spent in the evaluator's
+    ``simulate_batches`` calls, in this run, under its load) and ``paper_scale_vs_batch``
+    (``simulations_per_s`` over it: the share of the run's time that simulates; the rest is
+    NSGA-II, checkpoints, design checks and scoring).
     """
     setup = twin_setup()
     settings = NsgaSettings() if generations is None else NsgaSettings(generations=generations)
     evaluator = InProcessEvaluator(setup, workers=workers)
     evaluator.evaluate(setup.initial[None, :])  # compile and warm up outside the timing
     evaluator.simulations = 0
+    evaluator.simulation_time_s = 0.0
     with tempfile.TemporaryDirectory(prefix="vrs-tune-bench-") as tmp:
         started, cpu_started = time.perf_counter(), time.process_time()
         run = run_tuning(setup, evaluator, settings, out_dir=tmp if checkpoint else None)
@@ -42,6 +47,9 @@ def paper_scale_benchmark(*, workers: int | None = None, generations: int | None
         "generations": run.generations,
         "simulations_per_s": round(evaluator.simulations / elapsed, 1),
         "hypervolume": run.hypervolume,
+        "paper_scale_batch_sims_per_s": round(
+            evaluator.simulations / evaluator.simulation_time_s, 1),
+        "paper_scale_vs_batch": round(evaluator.simulation_time_s / elapsed, 4),
     }
 
 

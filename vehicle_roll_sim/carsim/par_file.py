@@ -32,9 +32,11 @@ import numpy as np
 from vehicle_roll_sim.carsim.par_keywords import (
     DEFAULT_TYPE_LABELS,
     FUNCTION_TYPES,
+    NUMBER_SUFFIXES,
     OTHER_INPUT_PREFIXES,
     SCALE_START_RE,
     TABLE_METHODS,
+    VALUE_RANGES,
     VALUE_TYPES,
     function_family,
     implied_index,
@@ -425,9 +427,56 @@ def _unit_in_comment(comment: str) -> str | None:
     return None
 
 
+def _checked_number(entry: ParEntry) -> bool:
+    """Whether ``entry`` is one whose value the reduction reads as a number."""
+    if entry.name in VALUE_TYPES:
+        return True
+    return (function_family(entry.name) in FUNCTION_TYPES
+            and entry.name.endswith(NUMBER_SUFFIXES))
+
+
+def check_values(par: ParFile) -> None:
+    """CarsimError naming the file, line, keyword and allowed range for a keyword the
+    reduction reads whose value is not a number, or is outside :data:`VALUE_RANGES`
+    (in SI units, converted from the entry's unit; an entry whose unit is unknown is left
+    to the reduction, which names the unit)."""
+    for entry in par.entries.values():
+        if not _checked_number(entry):
+            continue
+        limits = VALUE_RANGES.get(entry.name)
+        allowed = (f"; allowed: a number in [{limits[0]:g}, {limits[1]:g}] {limits[2]}"
+                   if limits else "")
+        if entry.value is None:
+            raise CarsimError(f"{par.path}: line {entry.line}: {entry.keyword} = "
+                              f"{entry.text!r} is not a number{allowed}")
+        if limits is None:
+            continue
+        if entry.unit is None:
+            continue  # the reduction says that no unit is given or known
+        try:
+            unit_of = parse_unit(entry.unit)
+            kind = VALUE_TYPES[entry.name]
+            expected = parse_unit(DEFAULT_TYPE_LABELS.get(kind, kind)).dimension
+        except (UnitError, KeyError):
+            continue  # the reduction names the unknown unit
+        if unit_of.dimension != expected:
+            continue  # the reduction names the unit of the wrong kind
+        factor = unit_of.factor
+        value = entry.value * factor
+        if not limits[0] <= value <= limits[1]:
+            unit = f" {entry.unit}" if entry.unit else ""
+            shown = f" (= {value:g} {limits[2]})" if factor != 1.0 else ""
+            raise CarsimError(
+                f"{par.path}: line {entry.line}: {entry.keyword} = {entry.text}{unit}{shown} "
+                f"is outside [{limits[0]:g}, {limits[1]:g}] {limits[2]}")
+
+
 def parse_par_text(text: str, *, path: Path | str = "<text>") -> ParFile:
-    """Parse the text of a Parsfile (echo or expanded)."""
-    return _Parser(Path(path)).parse(text)
+    """Parse the text of a Parsfile (echo or expanded); every value the reduction reads
+    is checked (:func:`check_values`)."""
+    par = _Parser(Path(path)).parse(text)
+    check_values(par)
+    return par
 
 
 def read_par(path: Path | str) -> ParFile:

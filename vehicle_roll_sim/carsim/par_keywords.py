@@ -134,6 +134,36 @@ FUNCTION_TYPES: dict[str, tuple[str, str]] = {
 }
 
 
+# The plausible range of each scalar keyword read here, in SI units (kg, kg m^2, m, N,
+# N m/rad, N m s/rad): a value outside it is refused, naming the file, line and range.
+VALUE_RANGES: dict[str, tuple[float, float, str]] = {
+    "M_SU": (1.0, 1e5, "kg"),
+    "IXX_SU": (1e-3, 1e7, "kg m^2"),
+    "IYY_SU": (1e-3, 1e7, "kg m^2"),
+    "IZZ_SU": (1e-3, 1e7, "kg m^2"),
+    "H_CG_SU": (0.01, 10.0, "m"),
+    "LX_CG_SU": (-10.0, 30.0, "m"),
+    "L_TRACK": (0.1, 10.0, "m"),
+    "LX_AXLE": (-10.0, 30.0, "m"),
+    "M_US_IND": (0.0, 1e4, "kg"),
+    "M_US_STR": (0.0, 1e4, "kg"),
+    "M_US_AXLE": (0.0, 1e4, "kg"),
+    "M_US": (0.0, 1e4, "kg"),
+    "M_TIRE": (0.0, 1e4, "kg"),
+    "R0": (0.0, 5.0, "m"),  # 0: the free radius is RRE
+    "RRE": (0.05, 5.0, "m"),
+    "L_SPRINGS": (0.0, 10.0, "m"),
+    "L_DAMPERS": (0.0, 10.0, "m"),
+    "DAUX": (0.0, 1e8, "N m s/rad"),
+    "KA_ROLL": (0.0, 1e9, "N m/rad"),
+    "CMP_DESIGN": (-1.0, 1.0, "m"),
+    "FZ_STATIC": (0.0, 1e7, "N"),
+    "FS_STATIC": (-1e7, 1e7, "N"),
+}
+# Suffixes of configurable-function keywords whose value must be a number when given.
+NUMBER_SUFFIXES = ("_COEFFICIENT", "_CONSTANT", "_GAIN", "_OFFSET")
+
+
 def function_family(name: str) -> str:
     """The keyword family of a configurable function's keyword (``FD_TABLE`` -> ``FD``)."""
     for suffix in _FUNCTION_SUFFIXES:

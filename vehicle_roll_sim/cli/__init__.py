@@ -5,7 +5,8 @@ parser with :func:`.options.add_command` (the module's ``HELP`` line for ``vrs -
 ``DESCRIPTION`` for ``vrs CMD --help``, re-wrapped by argparse, and ``func``, a callable
 ``(args) -> int``). ``--json`` (:func:`.options.add_json_flag`) prints exactly one JSON
 object on stdout; logs go to stderr. Exit code 2 for bad arguments or input files, 1 for a
-failed run, always with one clear line on stderr.
+failed run, always with one clear line on stderr (an ``OSError`` that reaches ``main``,
+e.g. an output folder on a read-only or full disk, is exit code 2 naming the path).
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from vehicle_roll_sim.errors import VrsError, VrsInputError
 # Subcommand modules, in the order they appear in --help. A module is listed here in the
 # same change that implements it.
 SUBCOMMANDS: tuple[str, ...] = ("simulate", "import_carsim", "tune", "report", "bench", "record",
-                                "validate")
+                                "bag", "validate", "modes")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -49,6 +50,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except VrsError as err:
         sys.stderr.write(f"vrs {args.command}: failed: {err}\n")
         return 1
+    except OSError as err:  # a file or folder it cannot read, create or fill (full disk)
+        where = f"{err.filename}: " if err.filename else ""
+        sys.stderr.write(f"vrs {args.command}: error: {where}{err.strerror or err}\n")
+        return 2
     except KeyboardInterrupt:
         sys.stderr.write(f"vrs {args.command}: interrupted\n")
         return 130

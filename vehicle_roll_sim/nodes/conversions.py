@@ -281,14 +281,33 @@ def scenario_inputs(request: Any) -> tuple[InputSeries, np.ndarray | None]:
             raise ValueError("output_time has a non-finite value")
         if output_time[0] < 0.0 or np.any(np.diff(output_time) < 0.0):
             raise ValueError("output_time must be >= 0 s and non-decreasing")
+        if output_time[-1] > time[-1]:
+            raise ValueError(
+                f"output_time ends at {output_time[-1]:g} s, after the inputs' last sample "
+                f"at {time[-1]:g} s; the inputs are not held past their end: to hold them, "
+                "repeat the last sample at the last output time")
     return InputSeries(**series), output_time
+
+
+def held_to(inputs: InputSeries, end: float) -> InputSeries:
+    """``inputs`` with their last sample repeated at ``end`` when they end before it (the
+    engine holds the last input; a request says so explicitly, and the result is the
+    same to the bit: interpolating between two equal samples gives that value)."""
+    if end <= inputs.time[-1]:
+        return inputs
+    fields = {f.name: getattr(inputs, f.name) for f in dataclasses.fields(InputSeries)}
+    fields = {name: np.concatenate([values, values[-1:]]) for name, values in fields.items()}
+    fields["time"][-1] = end
+    return InputSeries(**fields)
 
 
 def scenario_request(inputs: InputSeries, output_time: np.ndarray) -> Any:
     """The RunScenario request that :func:`scenario_inputs` turns back into ``inputs``
     (optional columns left empty where they hold their default: NaN angles, flat road).
     ValueError for what the request cannot carry: a column given for some samples only,
-    any other field of ``inputs`` that is not at its default (the drive torque)."""
+    any other field of ``inputs`` that is not at its default (the drive torque). Inputs
+    that end before the last output time are held to it (:func:`held_to`)."""
+    inputs = held_to(inputs, float(output_time[-1])) if len(output_time) else inputs
     request = RunScenario.Request()
     request.time = float_array(inputs.time)
     request.output_time = float_array(output_time)

@@ -15,6 +15,14 @@ types such as ``sensor_msgs/msg/Imu``). The log time of a message is its recepti
 on the node's clock. The result reads back with rosbags, the mcap library and
 ``ros2 bag play``.
 
+Crash safety: the MCAP file is written by :func:`vehicle_roll_sim.mcap_storage.crash_safe_writer`,
+which closes the open chunk and ``fsync``-s the file once its oldest message has waited
+``max_buffer_s`` (default 1 s; checked at every message and every ``max_buffer_s``/4, at
+most 0.1 s). A recorder killed with SIGKILL (or by the OOM killer, or a power loss) thus
+loses at most the messages of its last ``max_buffer_s``; the bag then has no
+metadata.yaml and no MCAP summary, and ``vrs bag reindex BAG`` rebuilds both from what is
+on disk.
+
 Stopping: SIGINT or SIGTERM stops taking new work, then takes what has already arrived
 (until nothing more comes for 0.3 s, at most 3 s), closes the bag (metadata.yaml and the
 MCAP summary) and exits with code 0. Topics are given by name relative to the node's
@@ -22,7 +30,8 @@ namespace (``roll_state``) or absolute (``/clock``); a topic whose type is not o
 :data:`KNOWN_TYPES` is looked up in the ROS graph (waiting at most ``type_timeout`` s).
 
 Parameters of ``recorder_node``: ``out`` (string, the bag directory to create),
-``topics`` (string array; default :data:`DEFAULT_TOPICS`), ``type_timeout`` (s).
+``topics`` (string array; default :data:`DEFAULT_TOPICS`), ``type_timeout`` (s),
+``max_buffer_s`` (s, the crash-safety bound above, 0.05 to 60).
 """
 
 from __future__ import annotations
@@ -41,17 +50,19 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.signals import SignalHandlerOptions
 
 from vehicle_roll_sim.errors import BagError
+from vehicle_roll_sim.mcap_storage import DEFAULT_MAX_BUFFER_S, crash_safe_writer
 from vehicle_roll_sim.msg_types import make_typestore
 from vehicle_roll_sim.nodes import parameters as prm
 from vehicle_roll_sim.nodes.recorder_topics import DEFAULT_TOPICS, KNOWN_TYPES
 from vehicle_roll_sim.nodes.spin import ros_session, run_node
-from vehicle_roll_sim.rosbag_io import BAG_VERSION
 
 NODE_NAME = "recorder_node"
 RECORD_DEPTH = 1000
 DRAIN_QUIET_S = 0.3
 DRAIN_MAX_S = 3.0
+DRAIN_WAIT_S = 0.02
 POLL_S = 0.1  # how often topics without a publisher are looked at
+MAX_BUFFER_RANGE_S = (0.05, 60.0)
 
 
 def message_class(type_name: str) -> Any:
@@ -109,7 +120,7 @@ class RecorderNode(Node):
     """Subscribes the topics raw and writes every message to an MCAP rosbag2 directory."""
 
     def __init__(self, *, out: str | None = None, topics: Sequence[str] | None = None,
-                 **kwargs: Any) -> None:
+                 max_buffer_s: float = DEFAULT_MAX_BUFFER_S, **kwargs: Any) -> None:
         super().__init__(NODE_NAME, **kwargs)
         self.declare_parameter("out", out or "", prm.string_descriptor(
             "rosbag2 directory to write (must not exist)", read_only=True))
@@ -119,6 +130,9 @@ class RecorderNode(Node):
         self.declare_parameter("type_timeout", 5.0, prm.double_descriptor(
             "wait at most this long for the type of a topic not known in advance [s]",
             0.0, 600.0, read_only=True))
+        self.declare_parameter("max_buffer_s", float(max_buffer_s), prm.double_descriptor(
+            "a received message is on disk (chunk closed, fsync) at most this long after it "
+            "came: what a SIGKILL can lose [s]", *MAX_BUFFER_RANGE_S, read_only=True))
         path = Path(str(self.get_parameter("out").value))
         if not str(self.get_parameter("out").value):
             raise BagError("no output bag given (parameter 'out' / vrs record --out)")
@@ -131,13 +145,17 @@ class RecorderNode(Node):
             if types[name] not in self._store.types:
                 raise BagError(f"topic {name}: type {types[name]} is not known to rosbags' "
                                "type store; cannot write its definition")
-        from rosbags.rosbag2 import StoragePlugin, Writer
-
         self.path = path
         self._lock = threading.Lock()
-        self._writer = Writer(path, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
-        self._writer.open()
+        max_buffer = float(self.get_parameter("max_buffer_s").value)
+        check = min(POLL_S, max_buffer / 4.0)  # the timer below; the bound includes it
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            self._writer = crash_safe_writer(path, max_buffer_s=max_buffer - check)
+        except OSError as err:
+            raise BagError(f"{path}: cannot create: {err.strerror or err}") from err
         self._closed = False
+        self.create_timer(check, self._flush_due)
         self.last_message = time.monotonic()
         self._connections: dict[str, Any] = {}
         self._types = types
@@ -206,6 +224,11 @@ class RecorderNode(Node):
                 self.last_message = time.monotonic()
         return callback
 
+    def _flush_due(self) -> None:
+        with self._lock:
+            if not self._closed:
+                self._writer.storage.flush_due()
+
     @property
     def total(self) -> int:
         return sum(self.counts.values())
@@ -260,12 +283,19 @@ def _record(node: RecorderNode, stop: threading.Event, duration: float | None = 
             if deadline is not None and time.monotonic() >= deadline:
                 break
             executor.spin_once(timeout_sec=0.1)
-        # take what has arrived already, then close
+        # take what has arrived already, then close: "quiet" is DRAIN_QUIET_S of wall time
+        # *and* that many empty waits, so a recorder starved of CPU (a loaded machine)
+        # does not take its own pause for the end of the stream
         started = time.monotonic()
         node.last_message = started
-        while (time.monotonic() - node.last_message < DRAIN_QUIET_S
-               and time.monotonic() - started < DRAIN_MAX_S):
-            executor.spin_once(timeout_sec=0.02)
+        empty = 0
+        while time.monotonic() - started < DRAIN_MAX_S:
+            before = node.total
+            executor.spin_once(timeout_sec=DRAIN_WAIT_S)
+            empty = 0 if node.total != before else empty + 1
+            if (empty * DRAIN_WAIT_S >= DRAIN_QUIET_S
+                    and time.monotonic() - node.last_message >= DRAIN_QUIET_S):
+                break
     finally:
         node.close()
         executor.shutdown(timeout_sec=1.0)
@@ -273,12 +303,16 @@ def _record(node: RecorderNode, stop: threading.Event, duration: float | None = 
 
 
 def record(out: str, topics: Sequence[str] | None = None, *, args: list[str] | None = None,
-           duration: float | None = None, namespace: str | None = None) -> dict[str, int]:
+           duration: float | None = None, namespace: str | None = None,
+           max_buffer_s: float = DEFAULT_MAX_BUFFER_S) -> dict[str, int]:
     """Record until SIGINT/SIGTERM (or ``duration`` s); returns messages per topic."""
     if out and Path(out).exists():  # refused before joining the ROS graph
         raise BagError(f"{out}: exists already; choose a new directory")
+    low, high = MAX_BUFFER_RANGE_S
+    if not low <= max_buffer_s <= high:
+        raise BagError(f"--max-buffer-s {max_buffer_s:g} s is outside [{low:g}, {high:g}] s")
     with StopFlag() as stop, ros_session(args, signal_handler_options=SignalHandlerOptions.NO):
-        kwargs: dict[str, Any] = {"out": out, "topics": topics}
+        kwargs: dict[str, Any] = {"out": out, "topics": topics, "max_buffer_s": max_buffer_s}
         if namespace:
             kwargs["namespace"] = namespace
         node = RecorderNode(**kwargs)

@@ -353,6 +353,7 @@ class RosEvaluator:
             self._join(sim, now)
             return
         sim.state, sim.reason = _State.IDLE, ""
+        self._warn_if_twice(sim)
         if sim.dropped_before:
             self._log.info(f"sim node {sim.name} is back in the pool")
         else:
@@ -360,6 +361,17 @@ class RosEvaluator:
                 self._first_joined = now
             self._log.info(f"sim node {sim.name} joined the pool ({len(self.pool)} of "
                            f"{len(self._sims)})")
+
+    def _warn_if_twice(self, sim: _Sim) -> None:
+        """Warn when more than one node on the graph has ``sim``'s fully qualified name:
+        either may answer a call, so a design's reset and run can go to different nodes."""
+        namespace, _, name = sim.name.rpartition("/")
+        count = self._node.get_node_names_and_namespaces().count((name, namespace or "/"))
+        if count > 1:
+            self._log.warning(
+                f"{count} nodes on the graph are named {sim.name}: either may answer its "
+                "~/reset and ~/run_scenario, so results can mix their parameters; give "
+                "each sim node its own namespace")
 
     # ------------------------------------------------------------------------- evaluate
     def evaluate(self, designs: np.ndarray) -> np.ndarray:

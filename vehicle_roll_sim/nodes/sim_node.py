@@ -15,7 +15,10 @@ Topics (relative names, so namespaces work):
   messages were dropped because a value was non-finite or out of range (also logged,
   throttled); ``/diagnostics`` (diagnostic_msgs/DiagnosticArray, once a second on the
   steady clock, see ``diagnostics``); ``/clock`` when ``publish_clock`` is true.
-* services ``~/reset`` (ResetSimulation), ``~/run_scenario`` (RunScenario).
+* services ``~/reset`` (ResetSimulation), ``~/run_scenario`` (RunScenario), in their own
+  callback group, with size limits; realtime scenarios run in a worker process so that
+  they cannot stall the pacing (see ``service_work``). A node whose fully qualified name
+  is already on the graph refuses to start (exit code 2).
 
 Parameters: ``model`` ('4dof' | '14dof'), every vehicle parameter (see
 ``vehicle_roll_sim.physics.params.PARAMETER_SPECS``; double, with unit and range), ``dt`` (s,
@@ -57,7 +60,6 @@ Bad input messages (non-finite, or outside the plausibility limits of
 from __future__ import annotations
 
 import functools
-import math
 import threading
 import time
 from collections.abc import Callable, Mapping
@@ -66,7 +68,9 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.clock import Clock, ClockType
+from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
@@ -84,21 +88,20 @@ from std_msgs.msg import UInt64
 from vehicle_roll_sim.errors import ParameterError, ScenarioError, SimulationDiverged
 from vehicle_roll_sim.nodes import conversions as conv
 from vehicle_roll_sim.nodes import parameters as prm
+from vehicle_roll_sim.nodes import service_work as work
 from vehicle_roll_sim.nodes.codec import clock_message
 from vehicle_roll_sim.nodes.diagnostics import ClockWatch, Diagnostics, SimStats
 from vehicle_roll_sim.nodes.lockstep import LockstepPairing
 from vehicle_roll_sim.nodes.pacer import Pacer, RealtimeRun
 from vehicle_roll_sim.nodes.publishing import publish_reliably
 from vehicle_roll_sim.nodes.sim_io import SimOutput, Values
-from vehicle_roll_sim.nodes.spin import run_node, spin
+from vehicle_roll_sim.nodes.spin import refuse_duplicate_name, run_node, spin
 from vehicle_roll_sim.physics.engine import (
     DEFAULT_DT,
     MAX_DT,
     MIN_DT,
     MODELS,
     Stepper,
-    check_dt,
-    simulate,
 )
 from vehicle_roll_sim.physics.params import PARAMETER_NAMES, PARAMETER_SPECS, VehicleParameters
 from vehicle_roll_sim.physics.suspension_table import SuspensionTables
@@ -117,15 +120,13 @@ NODE_NAME = "sim_node"
 QUEUE_DEPTH = 1000
 COUNT_CACHE_S = 0.2  # s a publisher count is trusted
 DRAIN_PERIOD_S = 0.05  # lockstep: how often the waits are looked at without new input
-MODES = ("realtime", "lockstep")
-MAX_INITIAL_SPEED = 100.0
 
 INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=QUEUE_DEPTH,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
 #: ``output_qos`` -> the QoS of roll_state, wheel_states, imu and odom
-OUTPUT_QOS: dict[str, QoSProfile] = {"reliable": INPUT_QOS,
-                                     "sensor_data": qos_profile_sensor_data}
+OUTPUT_QOS: dict[str, QoSProfile] = dict(zip(
+    work.OUTPUT_QOS_NAMES, (INPUT_QOS, qos_profile_sensor_data), strict=True))
 #: how long a refused output sample is retried before it is dropped for that topic, s
 OUTPUT_RETRY_S = {"realtime": 0.002, "lockstep": 1.0}
 DIAGNOSTICS_PERIOD_S = 1.0
@@ -137,51 +138,7 @@ LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
 CLOCK_QOS = QoSProfile(depth=10)
 
 
-def check_settings(model: str, dt: float, initial_speed: float, mode: str,
-                   output_qos: str = "reliable") -> str:
-    """Why these node settings are refused ('' when they are fine)."""
-    if output_qos not in OUTPUT_QOS:
-        return (f"parameter 'output_qos' = {output_qos!r} must be one of: "
-                f"{', '.join(OUTPUT_QOS)}")
-    if model not in MODELS:
-        return f"parameter 'model' = {model!r} must be one of: {', '.join(MODELS)}"
-    if mode not in MODES:
-        return f"parameter 'mode' = {mode!r} must be one of: {', '.join(MODES)}"
-    if dt != 0.0:
-        try:
-            check_dt(dt)
-        except ScenarioError:
-            return (f"parameter 'dt' = {dt!r} s is outside [{MIN_DT:g}, {MAX_DT:g}] s "
-                    "(or 0 for the model's default)")
-    if not (math.isfinite(initial_speed) and 0.0 <= initial_speed <= MAX_INITIAL_SPEED):
-        return (f"parameter 'initial_speed' = {initial_speed!r} m/s is outside "
-                f"[0, {MAX_INITIAL_SPEED:g}] m/s")
-    return ""
-
-
-def reset_problem(request: Any, model: str, current: dict[str, float]
-                  ) -> tuple[str, dict[str, float]]:
-    """(why a ResetSimulation request is refused or '', the vehicle parameter values it
-    asks for) given the values in force."""
-    names, values = list(request.parameter_names), list(request.parameter_values)
-    speed = float(request.initial_speed)
-    candidate = dict(current)
-    problem = ""
-    if len(names) != len(values):
-        problem = (f"parameter_names has {len(names)} entries but parameter_values has "
-                   f"{len(values)}")
-    elif model not in MODELS:
-        problem = f"model {request.model!r} is unknown; choose one of: {', '.join(MODELS)}"
-    elif not (math.isfinite(speed) and 0.0 <= speed <= MAX_INITIAL_SPEED):
-        problem = f"initial_speed = {speed!r} m/s is outside [0, {MAX_INITIAL_SPEED:g}] m/s"
-    elif len(set(names)) != len(names):
-        problem = "parameter_names names a parameter twice"
-    else:
-        unknown = [name for name in names if name not in PARAMETER_SPECS]
-        if unknown:
-            problem = f"unknown vehicle parameter '{unknown[0]}'"
-        candidate.update((name, float(value)) for name, value in zip(names, values, strict=True))
-    return problem, candidate
+SCENARIO_ARRAYS = tuple(RunScenario.Request.get_fields_and_field_types())
 
 
 Tables = tuple[TyreTables | None, SuspensionTables | None]
@@ -201,7 +158,10 @@ class SimNode(Node):
         # stops the pacing thread
         self._stopping = threading.Event()
         self._pacer: Pacer | None = None
+        self._worker: work.ScenarioWorker | None = None
         super().__init__(NODE_NAME, **kwargs)
+        refuse_duplicate_name(self)
+        self._settings_lock = threading.RLock()  # parameter callbacks and the services
         self._declare_parameters()
         self._model = str(self.get_parameter("model").value)
         self._dt_setting = float(self.get_parameter("dt").value)
@@ -211,7 +171,7 @@ class SimNode(Node):
         publish_clock = bool(self.get_parameter("publish_clock").value)
         self._restart_clock = bool(self.get_parameter("restart_clock").value)
         output_qos = str(self.get_parameter("output_qos").value)
-        problem = check_settings(self._model, self._dt_setting, self._initial_speed,
+        problem = work.check_settings(self._model, self._dt_setting, self._initial_speed,
                                  self._mode, output_qos)
         if problem:
             raise ParameterError(problem)
@@ -267,8 +227,14 @@ class SimNode(Node):
                 msg_type, channel.topic,
                 functools.partial(self._on_input, channel, adders.get(channel.topic)),
                 INPUT_QOS, raw=True)
-        self.create_service(ResetSimulation, "~/reset", self._on_reset)
-        self.create_service(RunScenario, "~/run_scenario", self._on_run_scenario)
+        # services: their own callback group (a MultiThreadedExecutor in realtime mode, so
+        # inputs keep coming during a long request), scenarios in a worker process
+        self._worker = work.ScenarioWorker(in_process=self._mode == "lockstep")
+        services = MutuallyExclusiveCallbackGroup()
+        self.create_service(ResetSimulation, "~/reset", self._on_reset,
+                            callback_group=services)
+        self.create_service(RunScenario, "~/run_scenario", self._on_run_scenario,
+                            callback_group=services)
 
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._diagnostics = Diagnostics(
@@ -315,7 +281,7 @@ class SimNode(Node):
             "realtime mode: output rate [Hz]", 1.0, 1000.0, read_only=True))
         self.declare_parameter("mode", "realtime", prm.string_descriptor(
             "realtime (timer-paced, zero-order hold of the latest inputs) or lockstep "
-            "(advance to each input stamp)", choices=MODES, read_only=True))
+            "(advance to each input stamp)", choices=work.MODES, read_only=True))
         self.declare_parameter("publish_clock", False, prm.bool_descriptor(
             "publish /clock with the simulation time (realtime; it continues across "
             "resets) or the processed input stamp (lockstep)", read_only=True))
@@ -331,13 +297,13 @@ class SimNode(Node):
         self.declare_parameter("odom_frame_id", "odom", prm.string_descriptor(
             "frame_id of odom's header: the ground-fixed frame a run starts in"))
         self.declare_parameter(TYRE_TABLE_KEY, "", prm.string_descriptor(
-            "table tyre file (vrs import-carsim --extended-physics writes one beside "
+            "table tyre file (vrs import-carsim writes one beside "
             "vehicle.yaml); absolute, or relative to the working directory; empty: the "
             "Magic Formula"))
         self.declare_parameter("initial_speed", 0.0, prm.double_descriptor(
             "speed of the equilibrium a reset starts from [m/s] (realtime mode and "
             "~/run_scenario; a lockstep run starts at its first target speed)",
-            0.0, MAX_INITIAL_SPEED))
+            0.0, work.MAX_INITIAL_SPEED))
 
     # ----------------------------------------------------------------------- settings
     @property
@@ -355,6 +321,7 @@ class SimNode(Node):
         return (prm.check_vehicle(values).with_tyre_tables(tyres)
                 .with_suspension_tables(suspension))
 
+    @work.locked
     def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
         """Validation only (the on-set callback): accept or refuse the whole set."""
         changes = prm.values_of(parameters)
@@ -363,7 +330,7 @@ class SimNode(Node):
         model = str(changes.get("model", self.get_parameter("model").value))
         dt = float(changes.get("dt", self.get_parameter("dt").value))
         speed = float(changes.get("initial_speed", self.get_parameter("initial_speed").value))
-        problem = check_settings(model, dt, speed, self._mode)
+        problem = work.check_settings(model, dt, speed, self._mode)
         if problem:
             return prm.refuse(problem)
         tables = self._tables
@@ -377,6 +344,7 @@ class SimNode(Node):
             return prm.refuse(str(err))
         return prm.accept()
 
+    @work.locked
     def _after_set_parameters(self, parameters: list[Parameter]) -> None:
         """What an accepted set changes (the post-set callback)."""
         changes = prm.values_of(parameters)
@@ -411,6 +379,10 @@ class SimNode(Node):
             add(stamp, values)
         elif self._realtime is not None:
             self._realtime.set_inputs(channel.slot, values)
+
+    @property
+    def realtime(self) -> bool:
+        return self._realtime is not None
 
     @property
     def dropped_inputs(self) -> int:
@@ -490,6 +462,8 @@ class SimNode(Node):
         self._stopping.set()
         if self._pacer is not None:
             self._pacer.stop()
+        if self._worker is not None:
+            self._worker.close()
         super().destroy_node()
 
     # --------------------------------------------------------------------- services
@@ -498,11 +472,12 @@ class SimNode(Node):
         response.effective_names = list(PARAMETER_NAMES)
         response.effective_values = conv.float_array([values[n] for n in PARAMETER_NAMES])
 
+    @work.locked
     def _on_reset(self, request: ResetSimulation.Request,
                   response: ResetSimulation.Response) -> ResetSimulation.Response:
         model = request.model or str(self.get_parameter("model").value)
         speed = float(request.initial_speed)
-        problem, candidate = reset_problem(request, model, self._vehicle_values)
+        problem, candidate = work.reset_problem(request, model, self._vehicle_values)
         params = self._params
         if not problem:
             try:
@@ -555,10 +530,20 @@ class SimNode(Node):
 
     def _on_run_scenario(self, request: RunScenario.Request,
                          response: RunScenario.Response) -> RunScenario.Response:
+        assert self._worker is not None
         try:
+            problem = work.scenario_size_problem(request, SCENARIO_ARRAYS)  # unconverted
+            if problem:
+                raise ValueError(problem)
             inputs, output_time = conv.scenario_inputs(request)
-            result = simulate(self._params, inputs, model=self._model, dt=self._dt,
-                              output_time=output_time, initial_speed=self._initial_speed)
+            with self._settings_lock:  # what is in force now; the run goes on without it
+                job = (self._params, inputs, self._model, self._dt, output_time,
+                       self._initial_speed, conv.SCENARIO_OUTPUTS)
+            end = float(inputs.time[-1] if output_time is None else output_time[-1])
+            problem = work.steps_problem(end, job[3])
+            if problem:
+                raise ValueError(problem)
+            channels, steps, dt, wall = self._worker.run(*job)
         except (ValueError, ScenarioError) as err:
             response.success = False
             response.message = f"run_scenario refused: {err}"
@@ -568,15 +553,16 @@ class SimNode(Node):
             response.message = f"run_scenario: simulation diverged: {err}"
             return response
         response.success = True
-        response.message = f"{result.steps} steps of {result.dt:g} s"
+        response.message = f"{steps} steps of {dt:g} s"
         for name in conv.SCENARIO_OUTPUTS:
-            setattr(response, name, conv.float_array(result.channel(name)))
-        response.wall_time = float(result.wall_time_s)
+            setattr(response, name, conv.float_array(channels[name]))
+        response.wall_time = wall
         return response
 
 
 def _run(node: SimNode) -> int:
-    spin(node)
+    # realtime: the services' group runs beside the inputs (lockstep stays serial)
+    spin(node, MultiThreadedExecutor(2, context=node.context) if node.realtime else None)
     return 1 if node.pacer_error is not None else 0
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import time
 from collections.abc import Callable, Iterator
 from typing import Any, TypeVar
 
@@ -18,10 +19,13 @@ from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.logging import get_logger
 from rclpy.node import Node
 
-from vehicle_roll_sim.errors import VrsError, VrsInputError
+from vehicle_roll_sim.errors import NodeGraphError, VrsError, VrsInputError
 
 NodeT = TypeVar("NodeT", bound=Node)
 EXIT_BAD_INPUT, EXIT_FAILED = 2, 1
+#: how long a starting node looks for another node of its fully qualified name, s
+#: (discovery on one machine: mostly 0.1 s, up to 3 s when a first announcement is missed)
+DUPLICATE_WAIT_S = 3.0
 
 
 def prefer_synchronous_publishing() -> None:
@@ -43,11 +47,36 @@ def ros_session(args: list[str] | None = None, **init_options: Any) -> Iterator[
         rclpy.try_shutdown()
 
 
-def spin(node: Node) -> int:
-    """Spin ``node`` until Ctrl-C or a shutdown; exit code 0."""
+def spin(node: Node, executor: Executor | None = None) -> int:
+    """Spin ``node`` (on ``executor``, default rclpy's) until Ctrl-C or a shutdown; 0."""
     with contextlib.suppress(ExternalShutdownException):
-        rclpy.spin(node)
+        rclpy.spin(node, executor=executor)
     return 0
+
+
+def duplicate_name_problem(node: Node) -> str:
+    """Why ``node`` must not run ('' when it may): another node with its fully qualified
+    name is on the graph (the two would interleave their topics and either would answer
+    the services)."""
+    me = (node.get_name(), node.get_namespace())
+    if node.get_node_names_and_namespaces().count(me) > 1:
+        return (f"a node named {node.get_fully_qualified_name()} is already running; "
+                "start this one with another name or namespace (-r __ns:=/other)")
+    return ""
+
+
+def refuse_duplicate_name(node: Node, wait_s: float = DUPLICATE_WAIT_S) -> None:
+    """NodeGraphError (exit code 2 from :func:`run_node`) when
+    :func:`duplicate_name_problem` finds one within ``wait_s`` s (see
+    :data:`DUPLICATE_WAIT_S`); called before the node creates its topics and services."""
+    deadline = time.monotonic() + wait_s
+    while True:
+        problem = duplicate_name_problem(node)
+        if problem:
+            raise NodeGraphError(problem)
+        if time.monotonic() >= deadline:
+            return
+        time.sleep(0.05)
 
 
 def spin_executor(executor: Executor) -> None:

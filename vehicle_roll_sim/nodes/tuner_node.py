@@ -33,6 +33,10 @@ Parameters (read-only once the node runs, except the three timeouts):
   ``start_grace`` (s): once one sim node has joined, how long the first generation waits
   for the other named ones (it starts as soon as all have joined).
 * ``resume`` (bool): continue the run whose checkpoint is in ``out_dir``.
+
+A sim node that joins while more than one node on the graph has its fully qualified name
+is warned about (either could answer its calls). An ``out_dir`` that cannot be created or
+filled exits 2 with one line (:func:`~vehicle_roll_sim.tuning.results.write_results`).
 """
 
 from __future__ import annotations
@@ -51,13 +55,13 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.validate_namespace import validate_namespace
 from rclpy.validate_node_name import validate_node_name
 
-from vehicle_roll_sim.errors import TuningConfigError, TuningError
+from vehicle_roll_sim.errors import OutputError, TuningConfigError, TuningError
 from vehicle_roll_sim.nodes import parameters as prm
 from vehicle_roll_sim.nodes.ros_evaluator import RosEvaluator, sim_node_name
 from vehicle_roll_sim.nodes.spin import EXIT_BAD_INPUT, EXIT_FAILED, run_node, spin_executor
 from vehicle_roll_sim.tuning.config import load_tuning_config, search_dirs
 from vehicle_roll_sim.tuning.objectives import OBJECTIVE_KINDS
-from vehicle_roll_sim.tuning.results import write_results
+from vehicle_roll_sim.tuning.results import prepare_out_dir, write_results
 from vehicle_roll_sim.tuning.runner import GenerationRecord, run_tuning
 from vehicle_roll_sim_msgs.msg import TunerProgress
 
@@ -212,7 +216,8 @@ class TunerNode(Node):
                 self, config.setup, sims, call_timeout=v["call_timeout"],
                 wait_timeout=v["wait_timeout"], retry_interval=v["retry_interval"],
                 start_grace=v["start_grace"])
-        except TuningConfigError as err:
+            prepare_out_dir(out)  # a directory it cannot fill: exit 2 before the run
+        except (TuningConfigError, OutputError) as err:
             log.error(f"tuner_node: {err}")
             return EXIT_BAD_INPUT
         setup, settings = config.setup, config.settings
@@ -220,7 +225,6 @@ class TunerNode(Node):
                  f"{settings.generations} generations, objective {setup.objective.kind}, "
                  f"model {setup.model}, config {config_path}; {self.evaluator.name}; "
                  f"results in {out}")
-        out.mkdir(parents=True, exist_ok=True)
         try:
             run = run_tuning(setup, self.evaluator, settings, out_dir=out,
                              resume=bool(v["resume"]),
@@ -228,7 +232,7 @@ class TunerNode(Node):
                                                                    settings.generations))
             summary = write_results(out, run, benchmark_sources=config.benchmark_sources,
                                     config_source=str(config_path))
-        except TuningConfigError as err:
+        except (TuningConfigError, OutputError) as err:
             log.error(f"tuner_node: {err}")
             return EXIT_BAD_INPUT
         except (TuningError, OSError) as err:

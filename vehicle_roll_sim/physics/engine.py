@@ -4,6 +4,7 @@
   resampled at the requested times (linear interpolation between integration steps).
 * :func:`simulate_batch` runs one scenario for N parameter sets in parallel on the
   available cores (numba threads); it reports divergence per set instead of raising.
+  :func:`simulate_batches` runs several scenarios (:func:`batch_scenario`) in one call.
 * :class:`Stepper` advances one run piecewise (the node's lockstep mode) with exactly the
   arithmetic of :func:`simulate`.
 
@@ -298,6 +299,120 @@ class BatchResult:
         return self.channel("roll_rate")
 
 
+@dataclass(frozen=True)
+class BatchScenario:
+    """One scenario of :func:`simulate_batches`, prepared once (see :func:`batch_scenario`):
+    the input rows on the step grid, the output times and where each run starts. A tuner
+    prepares its tests once and reuses them every generation."""
+
+    time: np.ndarray  # output times, s
+    rows: np.ndarray = field(repr=False)  # (n_steps + 1, N_INPUTS) input rows, read-only
+    dt: float
+    initial_speed: float  # m/s
+    road_height: np.ndarray = field(repr=False)  # FL FR RL RR at t = 0, m
+    road_rate: np.ndarray = field(repr=False)  # over the first step, m/s
+
+
+def batch_scenario(
+    inputs: InputSeries,
+    *,
+    model: str = "14dof",
+    dt: float | None = None,
+    output_time: np.ndarray | Sequence[float] | None = None,
+    initial_speed: float | None = None,
+) -> BatchScenario:
+    """``inputs`` prepared for :func:`simulate_batches`, with the defaults of
+    :func:`simulate` (the model's step, the input time axis, the first target speed)."""
+    check_model(model)
+    dt = check_dt(default_dt(model) if dt is None else dt)
+    out_time = _output_time(inputs, output_time)
+    speed = float(inputs.target_speed[0]) if initial_speed is None else float(initial_speed)
+    rows = sample_inputs(inputs, dt, step_count(float(out_time[-1]), dt))
+    road, rate = (a.copy() for a in _road_start(rows, dt))
+    out_time = out_time.copy()  # may be the caller's array
+    for array in (out_time, rows, road, rate):
+        array.flags.writeable = False
+    return BatchScenario(time=out_time, rows=rows, dt=dt, initial_speed=speed,
+                         road_height=road, road_rate=rate)
+
+
+def _selected_channels(channels: Sequence[str] | None) -> tuple[tuple[str, ...], np.ndarray]:
+    names = CHANNEL_NAMES if channels is None else tuple(channels)
+    unknown = [n for n in names if n not in CHANNEL_NAMES]
+    if unknown:
+        raise ScenarioError(f"unknown output channel(s) {unknown}; choose from "
+                            f"{', '.join(CHANNEL_NAMES[:13])}, ...")
+    return names, np.array([CHANNEL_NAMES.index(n) for n in names], dtype=np.int64)
+
+
+def simulate_batches(
+    params: Sequence[VehicleParameters],
+    scenarios: Sequence[BatchScenario],
+    *,
+    model: str = "14dof",
+    workers: int | None = None,
+    channels: Sequence[str] | None = None,
+) -> list[BatchResult]:
+    """Every parameter set through every scenario, all runs in one parallel call on
+    ``workers`` cores (default: numba's thread count); one :class:`BatchResult` per scenario.
+
+    The threads take the runs one at a time, whichever scenario they belong to, so they stay
+    busy until the last runs and a thread slowed by other work does fewer runs. Each run's
+    outputs are bit for bit those of :func:`simulate` (same arithmetic, same start). The
+    scenarios must share one step ``dt``. ``channels`` as in :func:`simulate_batch`.
+    """
+    code = check_model(model)
+    if not params:
+        raise ScenarioError("simulate_batch needs at least one parameter set")
+    if not scenarios:
+        raise ScenarioError("simulate_batches needs at least one scenario")
+    dt = scenarios[0].dt
+    if any(s.dt != dt for s in scenarios):
+        raise ScenarioError("the scenarios of one batch must share one step dt, got "
+                            f"{sorted({s.dt for s in scenarios})}")
+    names, selected = _selected_channels(channels)
+    n_sets = len(params)
+    kcs = np.stack([coefficients(p, model) for p in params])
+    kcs.flags.writeable = False  # as a single run's block: both share one compiled run()
+    # job order: the longest scenario first, so that the last jobs are short ones
+    order = sorted(range(len(scenarios)), key=lambda c: -scenarios[c].rows.shape[0])
+    xs = np.concatenate([
+        np.stack([initial_state(p, model, scenarios[c].initial_speed, scenarios[c].road_height,
+                                scenarios[c].road_rate) for p in params]) for c in order])
+    n_out = np.array([scenarios[c].time.size for c in order], dtype=np.int64)
+    inputs = np.concatenate([scenarios[c].rows for c in order])
+    input_start = np.concatenate(([0], np.cumsum([scenarios[c].rows.shape[0] for c in order])))
+    out_time = np.concatenate([scenarios[c].time for c in order])
+    out_start = np.concatenate(([0], np.cumsum(n_out)))
+    job_case = np.repeat(np.arange(len(order), dtype=np.int64), n_sets)
+    job_set = np.tile(np.arange(n_sets, dtype=np.int64), len(order))
+    job_out_start = np.concatenate(([0], np.cumsum(n_out[job_case])))
+    outs = np.empty((int(job_out_start[-1]), selected.size))
+    statuses = np.zeros((job_case.size, 2), dtype=np.int64)
+    previous = nb.get_num_threads()
+    if workers is not None:
+        nb.set_num_threads(max(1, min(int(workers), nb.config.NUMBA_NUM_THREADS)))  # type: ignore[attr-defined]
+    started = _time.perf_counter()
+    try:
+        kernel.run_jobs(code, kcs, job_set, job_case, xs, inputs, input_start, dt, out_time,
+                        out_start, selected, outs, job_out_start, statuses,
+                        nb.get_num_threads())
+    finally:
+        nb.set_num_threads(previous)
+    wall = _time.perf_counter() - started
+    results: dict[int, BatchResult] = {}
+    for k, c in enumerate(order):
+        first = k * n_sets
+        block = outs[job_out_start[first]:job_out_start[first + n_sets]]
+        status = statuses[first:first + n_sets]
+        results[c] = BatchResult(
+            model=model, time=scenarios[c].time,
+            channels=block.reshape(n_sets, int(n_out[k]), selected.size),
+            status=status[:, 0].copy(), failed_step=status[:, 1].copy(), wall_time_s=wall,
+            channel_names=names)
+    return [results[c] for c in range(len(scenarios))]
+
+
 def simulate_batch(
     params: Sequence[VehicleParameters],
     inputs: InputSeries,
@@ -313,39 +428,17 @@ def simulate_batch(
 
     ``channels`` (names of RollState fields or pose channels; default all) limits what is
     kept, which saves memory and time in large batches. A diverging set does not stop the
-    others: its status is non-zero and its outputs from the failure on are NaN.
+    others: its status is non-zero and its outputs from the failure on are NaN. Several
+    scenarios for the same sets: :func:`simulate_batches` (one parallel call for all).
     """
-    code = check_model(model)
-    dt = check_dt(default_dt(model) if dt is None else dt)
+    check_model(model)
+    check_dt(default_dt(model) if dt is None else dt)
     if not params:
         raise ScenarioError("simulate_batch needs at least one parameter set")
-    out_time = _output_time(inputs, output_time)
-    speed = float(inputs.target_speed[0]) if initial_speed is None else float(initial_speed)
-    kcs = np.stack([coefficients(p, model) for p in params])
-    n_steps = step_count(float(out_time[-1]), dt)
-    rows = sample_inputs(inputs, dt, n_steps)
-    road, rate = _road_start(rows, dt)
-    xs = np.stack([initial_state(p, model, speed, road, rate) for p in params])
-    names = CHANNEL_NAMES if channels is None else tuple(channels)
-    unknown = [n for n in names if n not in CHANNEL_NAMES]
-    if unknown:
-        raise ScenarioError(f"unknown output channel(s) {unknown}; choose from "
-                            f"{', '.join(CHANNEL_NAMES[:13])}, ...")
-    selected = np.array([CHANNEL_NAMES.index(n) for n in names], dtype=np.int64)
-    outs = np.empty((len(params), out_time.size, selected.size))
-    statuses = np.zeros((len(params), 2), dtype=np.int64)
-    previous = nb.get_num_threads()
-    if workers is not None:
-        nb.set_num_threads(max(1, min(int(workers), nb.config.NUMBA_NUM_THREADS)))  # type: ignore[attr-defined]
-    started = _time.perf_counter()
-    try:
-        kernel.run_batch(code, kcs, xs, rows, dt, out_time, selected, outs, statuses)
-    finally:
-        nb.set_num_threads(previous)
-    wall = _time.perf_counter() - started
-    return BatchResult(model=model, time=out_time, channels=outs, status=statuses[:, 0].copy(),
-                       failed_step=statuses[:, 1].copy(), wall_time_s=wall,
-                       channel_names=names)
+    scenario = batch_scenario(inputs, model=model, dt=dt, output_time=output_time,
+                              initial_speed=initial_speed)
+    return simulate_batches(params, [scenario], model=model, workers=workers,
+                            channels=channels)[0]
 
 
 class Stepper:

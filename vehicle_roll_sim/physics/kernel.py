@@ -1,4 +1,4 @@
-"""The compiled integrator shared by both models, and the parallel batch runner.
+"""The compiled integrator shared by both models, and the parallel batch runner (run_jobs).
 
 Both models fill the same state, input and channel layouts (see :mod:`.layout`), so one
 fixed-step integrator drives either; ``model`` selects the force evaluation (14 or 4).
@@ -7,9 +7,12 @@ fixed-step integrator drives either; ``model`` selects the force evaluation (14 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numba as nb
 import numpy as np
+from numba.core import types
+from numba.extending import intrinsic
 
 from vehicle_roll_sim.physics import model4, model14
 from vehicle_roll_sim.physics.layout import (
@@ -256,14 +259,69 @@ def run(model: int, kc: np.ndarray, x: np.ndarray, inputs: np.ndarray, dt: float
     return j
 
 
+def _ticket_typer(typingctx: Any, counter: Any) -> Any:
+    if not (isinstance(counter, types.Array) and counter.dtype == types.int64):
+        return None
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        array = context.make_array(signature.args[0])(context, builder, args[0])
+        one = context.get_constant(types.int64, 1)
+        return builder.atomic_rmw("add", array.data, one, "monotonic")
+
+    return types.int64(counter), codegen
+
+
+#: ``_take_ticket(counter)``: ``counter[0] += 1`` as one atomic operation, returning the value
+#: before it: the ticket that tells a thread which job is its next (each is taken once).
+_take_ticket: Any = intrinsic(_ticket_typer)
+
+
 @nb.njit(cache=True, parallel=True)
-def run_batch(model: int, kcs: np.ndarray, xs: np.ndarray, inputs: np.ndarray, dt: float,
-              out_time: np.ndarray, out_channels: np.ndarray, outs: np.ndarray,
-              statuses: np.ndarray) -> None:
-    """One scenario for many parameter sets, in parallel over the sets."""
-    for n in nb.prange(kcs.shape[0]):
-        run(model, kcs[n], xs[n], inputs, dt, out_time, out_channels, outs[n], statuses[n])
+def run_jobs(model: int, kcs: np.ndarray, job_set: np.ndarray, job_case: np.ndarray,
+             xs: np.ndarray, inputs: np.ndarray, input_start: np.ndarray, dt: float,
+             out_time: np.ndarray, out_start: np.ndarray, out_channels: np.ndarray,
+             outs: np.ndarray, job_out_start: np.ndarray, statuses: np.ndarray,
+             n_threads: int) -> None:
+    """Many runs of several scenarios in one parallel region, handed out one at a time.
+
+    Job ``j`` runs parameter set ``job_set[j]`` (a row of ``kcs``) from state ``xs[j]``
+    through scenario ``c = job_case[j]``: input rows ``inputs[input_start[c]:input_start[c +
+    1]]``, output times ``out_time[out_start[c]:out_start[c + 1]]``; its outputs go to
+    ``outs[job_out_start[j]:job_out_start[j + 1]]`` and its status to ``statuses[j]``. Each
+    job is exactly :func:`run` with those arrays, so its outputs are bit for bit those of a
+    single run.
+
+    ``n_threads`` threads (at most numba's current thread count) work through the jobs:
+    each takes the next job when it finishes one (an atomic ticket), so a thread slowed by
+    other work on the machine takes fewer jobs instead of holding the others up, and the
+    threads stay busy across the scenarios until the last jobs. ``kcs`` read-only (as
+    :func:`run` gets it from a single run) lets both share one compiled :func:`run`.
+    """
+    n_jobs = xs.shape[0]
+    n_workers = max(1, min(n_threads, n_jobs))
+    next_job = np.zeros(1, dtype=np.int64)
+    for _worker in nb.prange(n_workers):
+        # each thread reads its own copy of the inputs: a row view taken at every step
+        # counts references on its array, and threads counting on one array share its line
+        rows = inputs.copy()
+        times = out_time.copy()
+        selected = out_channels.copy()
+        j = _take_ticket(next_job)
+        while j < n_jobs:
+            c = job_case[j]
+            # the run works on arrays of its own thread and copies them back at its end:
+            # neighbouring jobs' states and statuses (written every step) share cache lines,
+            # and two threads writing one line step after step slow each other down
+            x = xs[j].copy()
+            status = np.zeros(2, dtype=np.int64)
+            out = np.empty((job_out_start[j + 1] - job_out_start[j], outs.shape[1]))
+            run(model, kcs[job_set[j]], x, rows[input_start[c]:input_start[c + 1]], dt,
+                times[out_start[c]:out_start[c + 1]], selected, out, status)
+            xs[j] = x
+            statuses[j] = status
+            outs[job_out_start[j]:job_out_start[j + 1]] = out
+            j = _take_ticket(next_job)
 
 
 __all__ = ["AIRBORNE", "MODEL_4DOF", "MODEL_14DOF", "NON_FINITE", "OK", "ROLL_LIMIT",
-           "advance", "run", "run_batch"]
+           "advance", "run", "run_jobs"]

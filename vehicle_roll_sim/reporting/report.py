@@ -11,6 +11,10 @@ in it is recomputed from the result files and the benchmarks. It holds:
   values and times and RMS errors (Figures 7 and 8, the numbers of Section 4.1.1);
 * the 4-DOF model against the 14-DOF model (selected parameters) in the roll bump and a
   single lane change (Figures 9 and 10);
+* the polish step when the run was polished (``summary.json``'s ``polish``: f1, f2 and
+  the design before and after ``vrs tune --polish``);
+* the modes of the 14-DOF model at 70 km/h (initial, tuned, polished, Table 3 and the
+  CarSim .par vehicles' roll mode) and the Bode plots (reporting/modal.py);
 * the hypervolume history and the run facts (budgets, wall times, simulations per second);
 * a section on a real CarSim run: the C-Class double lane change of ``../shared/carsim``
   (or the user's runs), simulated with the vehicle read from its .par file, and tuned when a
@@ -37,6 +41,7 @@ from vehicle_roll_sim.paths import shared_carsim_dir
 from vehicle_roll_sim.physics.engine import SimulationResult, simulate
 from vehicle_roll_sim.physics.params import PARAMETER_SPECS, VehicleParameters
 from vehicle_roll_sim.physics.scenarios import SCENARIOS, make_scenario
+from vehicle_roll_sim.reporting.modal import modes_section, polish_section
 from vehicle_roll_sim.vehicle_file import load_vehicle_file
 
 
@@ -498,6 +503,12 @@ def build_report(
     carsim_section, carsim_numbers = _carsim_section(
         out_dir, runs, Path(carsim_results) if carsim_results else None)
     sections = [pareto, params, overlays, models, hv, facts, carsim_section]
+    modal_html, modal_figures, modal_numbers = modes_section(out_dir, setup, summary, runs)
+    sections.insert(4, Section("Modes (14-DOF, straight running)", modal_html, modal_figures))
+    polished = polish_section(summary)
+    if polished is not None:
+        sections.insert(2, Section("Polish of the selected design (least squares)",
+                                   polished[0], polished[1]))
 
     pct = _objective_percent(summary)
     headline = (f'<div class="headline"><p>Tuned {html.escape(str(summary.get("model")))} '
@@ -525,6 +536,7 @@ def build_report(
         "parameters": param_rows, "tests": overlay_numbers, "models": model_numbers,
         "hypervolume": summary["hypervolume"], "history_rows": len(history),
         "facts": fact_numbers, "carsim": carsim_numbers, "figures": figures,
+        "modes": modal_numbers, "polish": None if polished is None else polished[2],
         "report": str(out_dir / REPORT_NAME),
     }
     (out_dir / REPORT_JSON).write_text(json.dumps(numbers, indent=2, default=str) + "\n")

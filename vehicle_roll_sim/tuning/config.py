@@ -41,6 +41,11 @@ Layout (every key but ``variables`` is optional; defaults in brackets)::
       sampling: lhs               # or random
       include_initial_design: true
     workers: null                 # cores for in-process simulation [all]
+    dask: null                    # [null: in-process] local, local:N or a scheduler address
+                                  # (tuning/dask_target.py); vrs tune --dask overrides it
+    polish: false                 # [false] true, or {max_evaluations: 30, diff_step: 1e-3,
+                                  # tolerance: 1e-8}: least_squares polish of the selected
+                                  # design (tuning/polish.py); vrs tune --polish turns it on
 
 Relative paths (bags, vehicle files) are looked up relative to the config file's directory,
 then its parent directory (configs live in ``config/`` beside ``bags/`` in the source tree
@@ -70,6 +75,7 @@ from vehicle_roll_sim.paths import source_root
 from vehicle_roll_sim.physics.engine import MODELS
 from vehicle_roll_sim.physics.params import VehicleParameters
 from vehicle_roll_sim.physics.scenarios import SCENARIOS
+from vehicle_roll_sim.tuning.dask_target import DaskTarget, parse_dask_target
 from vehicle_roll_sim.tuning.design import (
     TEST_NAMES,
     BenchmarkCase,
@@ -77,12 +83,13 @@ from vehicle_roll_sim.tuning.design import (
     TuningSetup,
 )
 from vehicle_roll_sim.tuning.objectives import OBJECTIVE_KINDS, ObjectiveSettings
+from vehicle_roll_sim.tuning.polish import PolishSettings
 from vehicle_roll_sim.tuning.runner import NsgaSettings
 from vehicle_roll_sim.vehicle_file import load_vehicle_file
 
 PACKAGE_NAME = "vehicle_roll_sim"
 TOP_KEYS = frozenset({"model", "dt", "vehicle", "objective", "benchmarks", "variables",
-                      "symmetric", "nsga2", "workers"})
+                      "symmetric", "nsga2", "workers", "dask", "polish"})
 BENCHMARK_KEYS = frozenset({"bag", "twin", "window", "initial_speed"})
 TWIN_KEYS = frozenset({"scenario", "vehicle", "speed_kmh", "duration", "output_step",
                        "options"})
@@ -100,6 +107,8 @@ class TuningConfig:
     workers: int | None
     source: Path | None
     benchmark_sources: dict[str, str]  # test name -> where its benchmark came from
+    dask: DaskTarget | None = None  # evaluate on a Dask cluster (None: in-process)
+    polish: PolishSettings = PolishSettings()  # the least-squares polish (polish.py)
 
 
 def _mapping(value: Any, where: str) -> dict[str, Any]:
@@ -335,6 +344,7 @@ def load_tuning_config(
     population: int | None = None,
     seed: int | None = None,
     workers: int | None = None,
+    dask: str | None = None,
 ) -> TuningConfig:
     """Read a config file (or an in-memory mapping ``data``) and apply overrides.
 
@@ -411,6 +421,10 @@ def load_tuning_config(
         raise TuningConfigError(f"{where}: workers must be a positive integer, got "
                                 f"{workers_value!r}")
 
+    dask_target = (parse_dask_target(dask, where="--dask") if dask is not None
+                   else None if top.get("dask") is None
+                   else parse_dask_target(top["dask"], where=f"{where}: dask"))
+
     benchmarks = _mapping(top.get("benchmarks"), f"{where}: benchmarks")
     _check_keys(benchmarks, frozenset(TEST_NAMES), f"{where}: benchmarks")
     overrides = {"handling": None if handling is None else Path(handling),
@@ -427,4 +441,6 @@ def load_tuning_config(
         raise TuningConfigError(f"{where}: {err}") from err
     return TuningConfig(setup=setup, settings=settings, workers=workers_value,
                         source=config_path,
-                        benchmark_sources={name: case.source for name, case in cases.items()})
+                        benchmark_sources={name: case.source for name, case in cases.items()},
+                        dask=dask_target,
+                        polish=PolishSettings.from_config(top.get("polish"), where))

@@ -1,8 +1,8 @@
 """Evaluators: design vectors in, objectives out.
 
 The optimiser knows designs only through an :class:`Evaluator`. :class:`InProcessEvaluator`
-simulates both tests with :func:`~vehicle_roll_sim.physics.engine.simulate_batch` on all cores; the
-ROS tuner node provides another one that calls sim nodes' ``~/reset`` and
+simulates both tests in one :func:`~vehicle_roll_sim.physics.engine.simulate_batches` call on
+all cores; the ROS tuner node provides another one that calls sim nodes' ``~/reset`` and
 ``~/run_scenario`` services. Both use the same :class:`~.design.TuningSetup` to turn design
 vectors into parameters and roll series into objectives, so they score a design alike.
 """
@@ -14,9 +14,14 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from vehicle_roll_sim.physics.engine import simulate_batch
+from vehicle_roll_sim.physics.engine import (
+    BatchResult,
+    BatchScenario,
+    batch_scenario,
+    simulate_batches,
+)
 from vehicle_roll_sim.physics.params import VehicleParameters
-from vehicle_roll_sim.tuning.design import BenchmarkCase, TuningSetup
+from vehicle_roll_sim.tuning.design import TuningSetup
 from vehicle_roll_sim.tuning.objectives import DIVERGED_OBJECTIVE
 
 
@@ -37,7 +42,8 @@ class Evaluator(Protocol):
 
 
 class InProcessEvaluator:
-    """Simulates every design of a call in one batch per test, on ``workers`` cores."""
+    """Simulates every design of a call in both tests, all runs in one parallel batch
+    (:func:`~vehicle_roll_sim.physics.engine.simulate_batches`) on ``workers`` cores."""
 
     def __init__(self, setup: TuningSetup, *, workers: int | None = None) -> None:
         if workers is not None and (isinstance(workers, bool) or int(workers) < 1):
@@ -47,14 +53,23 @@ class InProcessEvaluator:
         self.name = "in-process" + ("" if workers is None else f" ({self.workers} workers)")
         self.simulations = 0
         self.simulation_time_s = 0.0
+        self._scenarios: tuple[BatchScenario, BatchScenario] | None = None
 
-    def _simulate(self, case: BenchmarkCase, params: list[VehicleParameters]
-                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        batch = simulate_batch(params, case.inputs, model=self.setup.model, dt=self.setup.dt,
-                               output_time=case.output_time, initial_speed=case.start_speed,
-                               workers=self.workers, channels=("roll_angle", "roll_rate"))
-        self.simulations += len(params)
-        return batch.roll_angle(), batch.roll_rate(), batch.ok
+    def scenarios(self) -> tuple[BatchScenario, BatchScenario]:
+        """The two tests sampled onto the step grid (once, at the first call)."""
+        if self._scenarios is None:
+            handling, ride = (
+                batch_scenario(case.inputs, model=self.setup.model, dt=self.setup.dt,
+                               output_time=case.output_time, initial_speed=case.start_speed)
+                for case in self.setup.cases)
+            self._scenarios = (handling, ride)
+        return self._scenarios
+
+    def _simulate(self, params: list[VehicleParameters]) -> list[BatchResult]:
+        batches = simulate_batches(params, self.scenarios(), model=self.setup.model,
+                                   workers=self.workers, channels=("roll_angle", "roll_rate"))
+        self.simulations += len(batches) * len(params)
+        return batches
 
     def evaluate(self, designs: np.ndarray) -> np.ndarray:
         designs = np.atleast_2d(np.asarray(designs, dtype=np.float64))
@@ -68,13 +83,14 @@ class InProcessEvaluator:
             return objectives
         params = [p for p in sets if p is not None]
         started = time.perf_counter()
-        angle_h, rate_h, ok_h = self._simulate(self.setup.handling, params)
-        angle_r, rate_r, ok_r = self._simulate(self.setup.ride, params)
+        handling, ride = self._simulate(params)
         self.simulation_time_s += time.perf_counter() - started
+        angle_h, rate_h, angle_r, rate_r = (handling.roll_angle(), handling.roll_rate(),
+                                            ride.roll_angle(), ride.roll_rate())
         # a diverged run has NaN outputs from its failure on; make the whole row NaN so the
         # objective is the penalty even if the failure came after the last output time
-        angle_h[~ok_h] = np.nan
-        angle_r[~ok_r] = np.nan
+        angle_h[~handling.ok] = np.nan
+        angle_r[~ride.ok] = np.nan
         weighted = self.setup.objective.roll_rate_weight > 0.0
         objectives[valid] = self.setup.objectives_from_batch(
             angle_h, angle_r, rate_h if weighted else None, rate_r if weighted else None)

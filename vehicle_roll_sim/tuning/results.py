@@ -9,6 +9,13 @@
 * ``summary.json``: the summary ``vrs tune --json`` prints.
 * ``pareto.png``, ``overlay_handling.png``, ``overlay_ride.png``: see plots.py.
 * ``checkpoint.pkl``: written by the runner after every generation (``--resume``).
+
+:func:`prepare_out_dir` makes sure the directory can be created and written before a run
+starts; :func:`write_results` writes every file into a hidden staging directory inside it
+and moves them into place at the end, ``summary.json`` last (an old one is removed
+first): a directory with a ``summary.json`` holds a complete result. A directory it cannot
+create or fill (read-only, full disk) raises :class:`~vehicle_roll_sim.errors.OutputError`
+naming it and the reason (exit code 2), and leaves no partial file behind.
 """
 
 from __future__ import annotations
@@ -17,12 +24,14 @@ import csv
 import io
 import json
 import os
+import shutil
+import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from vehicle_roll_sim.errors import SimulationDiverged
+from vehicle_roll_sim.errors import OutputError, SimulationDiverged
 from vehicle_roll_sim.physics.engine import simulate
 from vehicle_roll_sim.physics.params import VehicleParameters
 from vehicle_roll_sim.tuning.design import BenchmarkCase, TuningSetup
@@ -34,6 +43,7 @@ SELECTED_NAME = "selected.yaml"
 HISTORY_NAME = "history.csv"
 SUMMARY_NAME = "summary.json"
 PARETO_PLOT_NAME = "pareto.png"
+STAGING_PREFIX = ".results-"  # the staging directory write_results fills first
 HISTORY_COLUMNS: tuple[str, ...] = ("generation", "evaluations", "hypervolume", "best_f1",
                                     "best_f2", "elapsed_s")
 
@@ -169,6 +179,29 @@ def write_plots(out_dir: Path, run: TuningRun) -> list[Path]:
     return paths
 
 
+def _output_error(out: Path, err: OSError) -> OutputError:
+    where = f" ({Path(err.filename).name})" if isinstance(err.filename, str) else ""
+    return OutputError(f"{out}: cannot create or fill the result directory: "
+                       f"{err.strerror or err}{where}")
+
+
+def prepare_out_dir(out_dir: Path | str) -> Path:
+    """Create ``out_dir`` and check that a file can be written and synced in it;
+    OutputError naming it and the reason when not."""
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise OutputError(f"{out}: exists and is not a directory")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=out, prefix=".write-probe-") as probe:
+            probe.write(b"\0" * 4096)
+            probe.flush()
+            os.fsync(probe.fileno())
+    except OSError as err:
+        raise _output_error(out, err) from err
+    return out
+
+
 def write_results(
     out_dir: Path | str,
     run: TuningRun,
@@ -177,11 +210,28 @@ def write_results(
     config_source: str = "",
     plots: bool = True,
 ) -> dict[str, Any]:
-    """Write every result file; returns the summary."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    write_pareto_csv(out / PARETO_NAME, run)
-    write_history_csv(out / HISTORY_NAME, run.history)
+    """Write every result file (staged, then moved into place; see the module
+    docstring); returns the summary. OutputError when the directory cannot take them."""
+    out = prepare_out_dir(out_dir)
+    try:
+        staging = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX, dir=out))
+        try:
+            result = _write_staged(staging, out, run, benchmark_sources, config_source, plots)
+            (out / SUMMARY_NAME).unlink(missing_ok=True)
+            for path in sorted(staging.iterdir(), key=lambda p: p.name == SUMMARY_NAME):
+                os.replace(path, out / path.name)
+        finally:
+            shutil.rmtree(staging, ignore_errors=True)
+    except OSError as err:
+        raise _output_error(out, err) from err
+    return result
+
+
+def _write_staged(staging: Path, out: Path, run: TuningRun,
+                  benchmark_sources: dict[str, str] | None, config_source: str,
+                  plots: bool) -> dict[str, Any]:
+    write_pareto_csv(staging / PARETO_NAME, run)
+    write_history_csv(staging / HISTORY_NAME, run.history)
     f_sel = run.selected_objectives
     header = "\n".join([
         "Vehicle parameters of the compromise solution of a vrs tune run",
@@ -193,13 +243,13 @@ def write_results(
     ])
     chosen = run.setup.parameters(run.selected_design)
     # a table vehicle keeps its tables (written beside selected.yaml and named by it)
-    write_vehicle_file(out / SELECTED_NAME, chosen.as_dict(),
+    write_vehicle_file(staging / SELECTED_NAME, chosen.as_dict(),
                        settings={"model": run.setup.model, "dt": run.setup.dt}, header=header,
                        tyre_tables=chosen.tyre_tables,
                        suspension_tables=chosen.suspension_tables)
     result = summary(run, out_dir=out, benchmark_sources=benchmark_sources,
                      config_source=config_source)
     if plots:
-        write_plots(out, run)
-    _write_atomic(out / SUMMARY_NAME, json.dumps(result, indent=2) + "\n")
+        write_plots(staging, run)
+    _write_atomic(staging / SUMMARY_NAME, json.dumps(result, indent=2) + "\n")
     return result

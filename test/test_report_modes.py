@@ -1,0 +1,63 @@
+"""vrs report: the modes table, the Bode plots and the polish step (reporting/modal.py)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+import yaml
+
+from vehicle_roll_sim.analysis.modes import modal_analysis
+from vehicle_roll_sim.cli import main
+from vehicle_roll_sim.vehicle_file import load_vehicle_file
+
+ROOT = Path(__file__).resolve().parents[1]
+CCLASS = ROOT.parent / "shared" / "carsim" / "export_csv_dlc120_cclass"
+
+
+@pytest.fixture(scope="module")
+def polished_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The paper's config on the bundled bags, 2 x 8 designs, polished (config key)."""
+    out = tmp_path_factory.mktemp("tune")
+    data = yaml.safe_load((ROOT / "config" / "tuning_paper.yaml").read_text())
+    data["vehicle"] = str(ROOT / "config" / "paper_table1.yaml")
+    for test, bag in (("handling", "dlc_70kmh"), ("ride", "roll_bump_20kmh")):
+        data["benchmarks"][test]["bag"] = str(ROOT / "bags" / bag)
+    data["polish"] = {"max_evaluations": 3}
+    config = out / "tune.yaml"
+    config.write_text(yaml.safe_dump(data))
+    assert main(["tune", "--config", str(config), "--generations", "2", "--population", "8",
+                 "--out", str(out)]) == 0
+    return out
+
+
+def test_report_has_the_modes_table_bode_plots_and_polish(
+        polished_run: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "report"
+    runs = ["--carsim", str(CCLASS)] if CCLASS.is_dir() else []
+    assert main(["report", "--results", str(polished_run), "--out", str(out), "--json",
+                 *runs]) == 0
+    numbers = json.loads(capsys.readouterr().out)
+    page = (out / "report.html").read_text()
+    assert "Modes (14-DOF, straight running)" in page
+    assert "Polish of the selected design (least squares)" in page
+    for figure in ("bode_steer_roll.png", "bode_steer_ay.png", "bode_moment_roll.png"):
+        assert f'src="{figure}"' in page
+        assert (out / figure).read_bytes().startswith(b"\x89PNG")
+    modes = numbers["modes"]["vehicles"]
+    assert set(modes) == {"initial", "tuned", "polished", "paper Table 3"}
+    table3 = load_vehicle_file(ROOT / "config" / "paper_table3.yaml")
+    roll = modal_analysis(table3, model="14dof", speed=70.0 / 3.6).roll
+    assert modes["paper Table 3"]["roll"]["damping_ratio"] == pytest.approx(
+        roll.damping_ratio, rel=1e-9)
+    assert f"paper Table 3 {roll.damping_ratio:.3g}" in page
+    polish = numbers["polish"]
+    summary = json.loads((polished_run / "summary.json").read_text())
+    assert polish == summary["polish"]
+    assert polish["f1_after"] <= polish["f1_before"] == summary["f1_selected"]
+    assert polish["f2_after"] <= polish["f2_before"] == summary["f2_selected"]
+    if CCLASS.is_dir():
+        carsim = numbers["modes"]["carsim"]
+        (entry,) = carsim.values()
+        assert 0.0 < entry["roll_damping_ratio"] < 1.0
