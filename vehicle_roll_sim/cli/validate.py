@@ -26,6 +26,7 @@ from vehicle_roll_sim.cli.options import (
 )
 from vehicle_roll_sim.errors import VrsInputError
 from vehicle_roll_sim.physics.engine import MODELS
+from vehicle_roll_sim.text_file import write_text_file
 
 VALIDATION_FILE = "validation.json"
 HELP = "simulate CarSim runs with their own inputs and vehicle, compare with CarSim"
@@ -95,7 +96,9 @@ def run(args: argparse.Namespace) -> int:
     }
     if out is not None:
         report["validation_json"] = str(out / VALIDATION_FILE)
-        (out / VALIDATION_FILE).write_text(json.dumps(report, indent=2) + "\n")
+        # written last and whole (a staged file renamed into place): a folder with
+        # validation.json holds every plot of it
+        write_text_file(out / VALIDATION_FILE, json.dumps(report, indent=2) + "\n")
     if args.json:
         sys.stdout.write(json.dumps(report) + "\n")
     else:

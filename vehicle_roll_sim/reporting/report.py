@@ -42,6 +42,7 @@ from vehicle_roll_sim.physics.engine import SimulationResult, simulate
 from vehicle_roll_sim.physics.params import PARAMETER_SPECS, VehicleParameters
 from vehicle_roll_sim.physics.scenarios import SCENARIOS, make_scenario
 from vehicle_roll_sim.reporting.modal import modes_section, polish_section
+from vehicle_roll_sim.text_file import write_text_file
 from vehicle_roll_sim.vehicle_file import load_vehicle_file
 
 
@@ -528,7 +529,7 @@ def build_report(
             f"<title>vehicle_roll_sim validation report</title><style>{_CSS}</style></head>"
             f"<body><h1>vehicle_roll_sim: validation report</h1>{headline}<ul>{toc}</ul>"
             f"{body}</body></html>\n")
-    (out_dir / REPORT_NAME).write_text(page)
+    write_text_file(out_dir / REPORT_NAME, page)  # staged, renamed into place
     figures = [f for s in sections for f in s.figures]
     numbers: dict[str, Any] = {
         "f1_selected": summary["f1_selected"], "f2_selected": summary["f2_selected"],
@@ -539,7 +540,8 @@ def build_report(
         "modes": modal_numbers, "polish": None if polished is None else polished[2],
         "report": str(out_dir / REPORT_NAME),
     }
-    (out_dir / REPORT_JSON).write_text(json.dumps(numbers, indent=2, default=str) + "\n")
+    # last and whole: a folder with report.json holds the complete report
+    write_text_file(out_dir / REPORT_JSON, json.dumps(numbers, indent=2, default=str) + "\n")
     if out_dir.resolve() != results.resolve():
         for name in ("summary.json", "pareto.csv", "history.csv", "selected.yaml"):
             if (results / name).is_file():
