@@ -50,13 +50,12 @@ def _body_forces(params: VehicleParameters, rear_left: float, rear_right: float
     x[UNSPRUNG_POSITION + 2] = rear_left
     x[UNSPRUNG_POSITION + 3] = rear_right
     u_in = np.zeros(N_INPUTS)
-    u_in[1] = u_in[2] = 0.0
     u_in[IN_TARGET_SPEED] = 0.0
     acc = np.zeros(N_STATES)
     model14.evaluate(kc, x, u_in, acc, np.zeros(4), np.zeros(4), np.zeros(4),
                      np.zeros(N_CHANNELS))
     heave = acc[HEAVE_RATE] * params.sprung_mass
-    roll = acc[ROLL_RATE] * params.roll_inertia - params.roll_stiffness * 0.0
+    roll = acc[ROLL_RATE] * params.roll_inertia
     return float(heave), float(roll)
 
 
@@ -116,8 +115,6 @@ def test_camber_thrust_of_a_table_tyre_stays_within_its_friction() -> None:
         return float(ch[CH_LATERAL_FORCE])
 
     gamma = math.radians(1.0)  # body roll: the FL wheel's top leans right
-    fz = VehicleParameters().replace().total_mass  # not used; loads come from the model
-    del fz
     small = math.radians(0.3)
     thrust_small = lateral_force(cambered, small, gamma) - lateral_force(base, small, gamma)
     kc = model14.coefficients(cambered)

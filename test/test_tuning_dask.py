@@ -13,15 +13,14 @@ from typing import Any
 
 import numpy as np
 import pytest
+from tuning_fixtures import small_tuning_setup
 
 from vehicle_roll_sim.cli import main
 from vehicle_roll_sim.errors import TuningConfigError
-from vehicle_roll_sim.physics.params import VehicleParameters
 from vehicle_roll_sim.tuning.dask_target import DEFAULT_SCHEDULER_PORT, parse_dask_target
 from vehicle_roll_sim.tuning.design import TuningSetup
 from vehicle_roll_sim.tuning.evaluators import InProcessEvaluator
 from vehicle_roll_sim.tuning.runner import NsgaSettings, TuningRun, run_tuning
-from vehicle_roll_sim.tuning.twin import PAPER_TABLE3, paper_variables, twin_case
 
 REPO = Path(__file__).resolve().parents[1]
 SETTINGS = NsgaSettings(generations=4, population=10, seed=11)
@@ -101,14 +100,7 @@ def test_config_key_dask_is_checked_and_named() -> None:
 
 @pytest.fixture(scope="module")
 def small_setup() -> TuningSetup:
-    """Three variables, short benchmarks (3 s DLC, 2.5 s bump), coarse reference."""
-    truth = VehicleParameters().replace(**PAPER_TABLE3)
-    handling = twin_case("handling", "dlc", truth, duration=3.0, output_step=0.02)
-    ride = twin_case("ride", "roll_bump", truth, duration=2.5, output_step=0.02,
-                     window_start=1.0, options={"accelerate_time": 0.5, "bump_time": 1.0})
-    variables = tuple(v for v in paper_variables()
-                      if v.name in ("roll_inertia", "spring_stiffness_fl", "roll_stiffness"))
-    return TuningSetup(variables=variables, handling=handling, ride=ride)
+    return small_tuning_setup()
 
 
 @pytest.fixture(scope="module")

@@ -10,9 +10,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
+from tuning_fixtures import small_tuning_setup
 
 from vehicle_roll_sim.errors import TuningConfigError
-from vehicle_roll_sim.physics.params import VehicleParameters
 from vehicle_roll_sim.tuning.design import DesignVariable, TuningSetup
 from vehicle_roll_sim.tuning.evaluators import Evaluator, InProcessEvaluator
 from vehicle_roll_sim.tuning.objectives import DIVERGED_OBJECTIVE
@@ -25,21 +25,13 @@ from vehicle_roll_sim.tuning.runner import (
     run_tuning,
 )
 from vehicle_roll_sim.tuning.selection import compromise_index, non_dominated_mask
-from vehicle_roll_sim.tuning.twin import PAPER_TABLE3, paper_variables, twin_case
 
 SMALL = NsgaSettings(generations=6, population=8, seed=7)
 
 
 @pytest.fixture(scope="module")
 def small_setup() -> TuningSetup:
-    """Three variables, short benchmarks (3 s DLC, 2.5 s bump), coarse reference."""
-    truth = VehicleParameters().replace(**PAPER_TABLE3)
-    handling = twin_case("handling", "dlc", truth, duration=3.0, output_step=0.02)
-    ride = twin_case("ride", "roll_bump", truth, duration=2.5, output_step=0.02,
-                     window_start=1.0, options={"accelerate_time": 0.5, "bump_time": 1.0})
-    variables = tuple(v for v in paper_variables()
-                      if v.name in ("roll_inertia", "spring_stiffness_fl", "roll_stiffness"))
-    return TuningSetup(variables=variables, handling=handling, ride=ride)
+    return small_tuning_setup()
 
 
 def test_in_process_evaluator_is_an_evaluator(small_setup: TuningSetup) -> None:

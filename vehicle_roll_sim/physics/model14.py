@@ -356,6 +356,7 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
     fy_3 = 0.0
     in_contact = 0
     table_tyres = kc[K_TYRE_MODEL] > 0.5
+    susp = int(kc[K_SUSPENSION_TABLE])  # the suspension tables' block (0: none)
     lean_radius = kc[K_CONTACT_LEAN]
     lean_body = 0.0  # roll moment of the leaning wheels' loads on the body, N m
     for i in range(4):
@@ -387,11 +388,10 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         else:
             toe_slope = kc[K_TOE_REAR]
             camber_slope = kc[K_CAMBER_REAR]
-        susp_kin = int(kc[K_SUSPENSION_TABLE])
-        if toe_slope != 0.0 or (susp_kin > 0 and i >= 2 and kc[susp_kin + SUSP_TOE + i] > 0.0):
+        if toe_slope != 0.0 or (susp > 0 and i >= 2 and kc[susp + SUSP_TOE + i] > 0.0):
             # toe-in turns a left wheel right and a right wheel left (a front toe curve
             # applies only where the wheel angle is derived, as its slope)
-            toe = kinematic_curve(kc, susp_kin if (i >= 2 or toe_slope != 0.0) else 0,
+            toe = kinematic_curve(kc, susp if (i >= 2 or toe_slope != 0.0) else 0,
                                   SUSP_TOE, i, jounce, toe_slope)
             delta += -toe if left else toe
         if i < 2 or delta != 0.0:
@@ -420,7 +420,7 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
                 j = UNSPRUNG_POSITION + (0 if i < 2 else 2)
                 gamma = (x[j] - x[j + 1]) / kc[K_TRACK_FRONT if i < 2 else K_TRACK_REAR]
             else:
-                camber = kinematic_curve(kc, susp_kin, SUSP_CAMBER, i, jounce, camber_slope)
+                camber = kinematic_curve(kc, susp, SUSP_CAMBER, i, jounce, camber_slope)
                 gamma = phi - camber if left else phi + camber
         if table_tyres:
             # the tyre sees its lagged slip angle where it has a relaxation length:
@@ -501,7 +501,6 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
     phi_axle_r = (x[UNSPRUNG_POSITION + 2] - x[UNSPRUNG_POSITION + 3]) / t_r
     phid_axle_f = (x[UNSPRUNG_VELOCITY] - x[UNSPRUNG_VELOCITY + 1]) / t_f
     phid_axle_r = (x[UNSPRUNG_VELOCITY + 2] - x[UNSPRUNG_VELOCITY + 3]) / t_r
-    susp = int(kc[K_SUSPENSION_TABLE])
     relative_f = phi - phi_axle_f
     relative_r = phi - phi_axle_r
     if susp > 0:
