@@ -222,8 +222,11 @@ def test_two_nodes_answering_for_one_namespace_are_warned_about(
         twin = Node("sim_node", namespace="/dup", context=rt.context,
                     start_parameter_services=False)
         try:
+            rt.wait_for(lambda: rt.node.get_node_names_and_namespaces().count(
+                ("sim_node", "/dup")) == 2, 15.0, "both /dup/sim_node on the graph")
+            # two generations: the tuner looks at the join and after each generation
             tuner = start_tuner(ros_domain_id, node_log_dir, small_config, tmp_path / "dup",
-                                "generations:=1", namespaces="[/dup]")
+                                "generations:=2", namespaces="[/dup]")
             assert finish(tuner) == 0, tuner.log_tail()
         finally:
             twin.destroy_node()

@@ -154,6 +154,7 @@ class _Sim:
     dropped_before: bool = False
     join_step: int = 0  # 0 set dt, 1 warm-up reset, 2 warm-up run
     designs: int = 0  # evaluated by this node
+    warned_twice: bool = False  # its name was seen twice on the graph (warned once)
 
     def services_ready(self) -> bool:
         return (self.reset.service_is_ready() and self.run.service_is_ready()
@@ -363,11 +364,16 @@ class RosEvaluator:
                            f"{len(self._sims)})")
 
     def _warn_if_twice(self, sim: _Sim) -> None:
-        """Warn when more than one node on the graph has ``sim``'s fully qualified name:
-        either may answer a call, so a design's reset and run can go to different nodes."""
+        """Warn (once per sim node) when more than one node on the graph has ``sim``'s
+        fully qualified name: either may answer a call, so a design's reset and run can go
+        to different nodes. Looked at when the node joins and after every generation: the
+        other node may be discovered later than the services of the first."""
+        if sim.warned_twice:
+            return
         namespace, _, name = sim.name.rpartition("/")
         count = self._node.get_node_names_and_namespaces().count((name, namespace or "/"))
         if count > 1:
+            sim.warned_twice = True
             self._log.warning(
                 f"{count} nodes on the graph are named {sim.name}: either may answer its "
                 "~/reset and ~/run_scenario, so results can mix their parameters; give "
@@ -392,6 +398,9 @@ class RosEvaluator:
             for row, params in enumerate(p for p in sets if p is not None))
         done: dict[int, _Job] = {}
         self._run_jobs(pending, done, len(valid))
+        for sim in self._sims:
+            if sim.state in (_State.IDLE, _State.BUSY):
+                self._warn_if_twice(sim)
         angles, rates = [], []
         for test, case in enumerate(setup.cases):
             n_out = case.output_time.size
