@@ -3,7 +3,9 @@
 Recorded at 00b2f75 (before) and now. The 4-DOF numbers are unchanged to the last bit. The
 14-DOF DLC moved by +0.17 % of its peak (the bump by -0.002 %) on purpose: the wheel-spin
 integration now linearises the slip in the wheel's ground speed too (it had added
-dt R^2 dFx/dkappa / v to each wheel's inertia; see README "Integration"). The table tyre,
+dt R^2 dFx/dkappa / v to each wheel's inertia; see README "Integration"); the bump by
+another -0.001 % with the road grade's gravity along the path (the bump's rise under the
+front wheels first is a short grade the speed controller answers). The table tyre,
 the road start and the lateral-roll coupling change nothing for these files (no tables,
 flat road at zero, coupling 0).
 """
@@ -25,7 +27,7 @@ PINS = {
     ("paper_table1", "dlc", "4dof"): ((0.03496208580322051, 0.011054186427680805),
                                       (0.03496208580322051, 0.011054186427680805)),
     ("paper_table1", "roll_bump", "14dof"): ((0.04338491057189561, 0.00819807186360694),
-                                             (0.043383927761197996, 0.00819788287733723)),
+                                             (0.043383371439390785, 0.008197838129041035)),
     ("paper_table1", "roll_bump", "4dof"): ((0.018398574287762256, 0.003227917866576501),
                                             (0.018398574287762256, 0.003227917866576501)),
     ("paper_table3", "dlc", "14dof"): ((0.03722346522411546, 0.01298931984791106),
@@ -33,7 +35,7 @@ PINS = {
     ("paper_table3", "dlc", "4dof"): ((0.03258976807402775, 0.010354308014348883),
                                       (0.03258976807402775, 0.010354308014348883)),
     ("paper_table3", "roll_bump", "14dof"): ((0.04156585074514596, 0.00809886322852847),
-                                             (0.04156483970819027, 0.008098734904150291)),
+                                             (0.04156434333469642, 0.008098745612055243)),
     ("paper_table3", "roll_bump", "4dof"): ((0.019200196174437016, 0.003436842236152369),
                                             (0.019200196174437016, 0.003436842236152369)),
 }

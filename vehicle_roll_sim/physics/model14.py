@@ -329,12 +329,21 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
 
     delta_fl, delta_fr = road_wheel_angles(kc, u_in)
 
-    # total wheel torque: given, or from the speed controller
+    # the road's grade along the path: the chord from the rear wheels' road to the front
+    # wheels' (rise per run; a climb > 0); gravity's component along it decelerates the
+    # whole vehicle (the body's own pitch moment from gravity is in the pitch equation)
+    rise = 0.5 * ((u_in[IN_ROAD_HEIGHT] + u_in[IN_ROAD_HEIGHT + 1])
+                  - (u_in[IN_ROAD_HEIGHT + 2] + u_in[IN_ROAD_HEIGHT + 3]))
+    grade = rise / (kc[K_CORNER_X] - kc[K_CORNER_X + 2])
+    gravity_along = 9.81 * grade / math.sqrt(1.0 + grade * grade)
+
+    # total wheel torque: given, or from the speed controller (which also holds the speed
+    # up a grade: its load is fed forward like the drag)
     torque = u_in[IN_DRIVE_TORQUE]
     drag = kc[K_DRAG] * u * abs(u)
     if torque != torque:
         force = (m * kc[K_SPEED_GAIN] * (u_in[IN_TARGET_SPEED] - u) + drag
-                 + kc[K_ROLLING_RESISTANCE] * m * 9.81)
+                 + kc[K_ROLLING_RESISTANCE] * m * 9.81 + m * gravity_along)
         torque = force * radius
         if torque > kc[K_MAX_DRIVE]:
             torque = kc[K_MAX_DRIVE]
@@ -483,7 +492,7 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         ch[CH_SLIP_RATIO + i] = kappa
         ch[CH_WHEEL_SPEED + i] = omega
 
-    a_x = (sum_fx - drag) / m
+    a_x = (sum_fx - drag) / m - gravity_along
     a_y = sum_fy / m
     acc[LONGITUDINAL_SPEED] = a_x + v * r
     acc[YAW_RATE] = yaw_moment / kc[K_YAW_INERTIA]
