@@ -74,5 +74,13 @@
     contact_lean_radius: 0.0  # free tyre radius for the contact point of a leaning wheel: t
     unsprung_cg_height_front: 0.0  # height above the ground of the front unsprung masses' CG: t
     unsprung_cg_height_rear: 0.0  # the same for the rear unsprung masses
+    steer_compliance_fy_front: 0.0  # steer of a front wheel per unit lateral tyre force
+    steer_compliance_fy_rear: 0.0  # the same for a rear wheel
+    steer_compliance_mz_front: 0.0  # steer of a front wheel per unit aligning moment (>
+    steer_compliance_mz_rear: 0.0  # the same for a rear wheel
+    camber_compliance_fy_front: 0.0  # inclination of a front wheel per unit lateral tyr
+    camber_compliance_fy_rear: 0.0  # the same for a rear wheel
+    lateral_compliance_front: 0.0  # lateral displacement of a front wheel's contact per
+    lateral_compliance_rear: 0.0  # the same for a rear wheel
     lift_area_front: 0.0  # aerodynamic lift of the front axle: lift coefficient times a
     lift_area_rear: 0.0  # aerodynamic lift of the rear axle (as lift_area_front, over 

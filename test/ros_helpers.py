@@ -165,7 +165,8 @@ class RosTestNode:
     def wait_for_messages(self, collector: Collector[Any], count: int = 1,
                           timeout: float = 10.0) -> list[Any]:
         self.wait_for(lambda: len(collector) >= count, timeout,
-                      what=f"{count} message(s) on {collector.subscription.topic_name} (got {len(collector)})")
+                      what=f"{count} message(s) on {collector.subscription.topic_name} "
+                           f"(got {len(collector)})")
         return collector.messages
 
 

@@ -22,6 +22,7 @@ from typing import Any, TypeVar
 import numpy as np
 
 from vehicle_roll_sim.carsim.par_file import ParFile, read_par, vehicle_name_from_folder
+from vehicle_roll_sim.carsim.reduction_compliance import compliance
 from vehicle_roll_sim.carsim.reduction_drive import drive_share
 from vehicle_roll_sim.carsim.reduction_fits import (
     KINEMATICS_SLOPE,
@@ -194,6 +195,8 @@ def vehicle_parameters(par: ParFile, *, extended: bool = False) -> CarsimVehicle
             tables = dataclasses.replace(tables, relaxation_y=lengths)  # type: ignore[arg-type]
             reduction.provenance["tyre_relaxation"] = provenance(1.0, records, rule, "",
                                                                  par.path)
+            _optional_step(reduction, left_out, "compliance (CS_FY, CS_MZ, CI_FY, C_LAT)",
+                           lambda: compliance(reduction))
     return CarsimVehicle(reduction.params, reduction.provenance, par.path, par.title, par.vehicle,
                          tables, suspension, tuple(left_out))
 

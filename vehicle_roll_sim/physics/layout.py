@@ -164,7 +164,15 @@ K_UNSPRUNG_CG_HEIGHT = 63  # 2 (front, rear), m: the unsprung masses' CG height 
 #: lateral inertia reaches the tyres at the roll centre, the paper's model)
 K_SPRING_TRACK = 65  # 2 (front, rear), m: a solid axle's spring-seat spacing (0: at wheels)
 K_DAMPER_TRACK = 67  # 2 (front, rear), m: a solid axle's damper spacing (0: at the wheels)
-K_TYRE = 69  # Magic Formula tyre block
+#: compliance (per axle: front, rear; table tyres with relaxation lengths: it acts through
+#: the lagged slip): steer per unit lateral force, rad/N, and per unit aligning moment,
+#: rad/(N m) (> 0 turns the wheel left, both sides); inclination per unit lateral force,
+#: rad/N (> 0 leans the top right); lateral displacement per unit force, m/N
+K_STEER_COMPLIANCE_FY = 69
+K_STEER_COMPLIANCE_MZ = 71
+K_CAMBER_COMPLIANCE_FY = 73
+K_LATERAL_COMPLIANCE = 75
+K_TYRE = 77  # Magic Formula tyre block
 N_COEFFICIENTS = K_TYRE + N_TYRE_COEFFICIENTS
 #: A table-tyre vehicle's table block (tyre_table.TyreTables.packed) follows at N_COEFFICIENTS.
 K_TYRE_TABLE = N_COEFFICIENTS

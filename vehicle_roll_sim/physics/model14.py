@@ -93,6 +93,7 @@ from vehicle_roll_sim.physics.layout import (
     K_BAR_STIFFNESS_FRONT,
     K_BAR_STIFFNESS_REAR,
     K_BRAKE_FRONT,
+    K_CAMBER_COMPLIANCE_FY,
     K_CAMBER_FRONT,
     K_CAMBER_REAR,
     K_CAMBER_THRUST,
@@ -104,6 +105,7 @@ from vehicle_roll_sim.physics.layout import (
     K_DAMPER_TRACK,
     K_DRAG,
     K_DRIVE_FRONT,
+    K_LATERAL_COMPLIANCE,
     K_LATERAL_ROLL_COUPLING,
     K_LIFT_FRONT,
     K_LIFT_REAR,
@@ -122,6 +124,8 @@ from vehicle_roll_sim.physics.layout import (
     K_SPRING_TRACK,
     K_SPRUNG_MASS,
     K_STATIC_LOAD,
+    K_STEER_COMPLIANCE_FY,
+    K_STEER_COMPLIANCE_MZ,
     K_STEERING_RATIO,
     K_SUSPENSION_TABLE,
     K_TOE_FRONT,
@@ -190,6 +194,7 @@ def static_tyre_loads(params: VehicleParameters) -> np.ndarray:
 def coefficients(params: VehicleParameters) -> np.ndarray:
     """The compiled model's coefficient block for one parameter set."""
     p = params
+    p.check_compliance()
     kc = np.zeros(N_COEFFICIENTS)
     a, b = p.cg_to_front_axle, p.cg_to_rear_axle
     corner_x = np.array([a, a, -b, -b])
@@ -249,6 +254,14 @@ def coefficients(params: VehicleParameters) -> np.ndarray:
     kc[K_SPRING_TRACK + 1] = p.spring_track_rear if p.solid_axle_rear > 0.5 else 0.0
     kc[K_DAMPER_TRACK] = p.damper_track_front if p.solid_axle_front > 0.5 else 0.0
     kc[K_DAMPER_TRACK + 1] = p.damper_track_rear if p.solid_axle_rear > 0.5 else 0.0
+    kc[K_STEER_COMPLIANCE_FY:K_STEER_COMPLIANCE_FY + 2] = (p.steer_compliance_fy_front,
+                                                           p.steer_compliance_fy_rear)
+    kc[K_STEER_COMPLIANCE_MZ:K_STEER_COMPLIANCE_MZ + 2] = (p.steer_compliance_mz_front,
+                                                           p.steer_compliance_mz_rear)
+    kc[K_CAMBER_COMPLIANCE_FY:K_CAMBER_COMPLIANCE_FY + 2] = (p.camber_compliance_fy_front,
+                                                             p.camber_compliance_fy_rear)
+    kc[K_LATERAL_COMPLIANCE:K_LATERAL_COMPLIANCE + 2] = (p.lateral_compliance_front,
+                                                         p.lateral_compliance_rear)
     if p.tyre_tables is not None:
         kc[K_TYRE_MODEL] = 1.0
         kc = np.concatenate([kc, p.tyre_tables.packed()])
@@ -440,8 +453,8 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
                 acc[LAGGED_SLIP_ANGLE + i] = 0.0
                 tyre_alpha = alpha
             else:
-                acc[LAGGED_SLIP_ANGLE + i] = rate * (alpha - lagged)
                 tyre_alpha = lagged
+            c_alpha = -1.0  # looked up when needed
             if kc[K_CAMBER_THRUST] != 0.0 and gamma != 0.0:
                 # camber thrust within the tyre's friction: the inclination acts as the slip
                 # angle that gives its thrust at small slip, added to the slip
@@ -449,7 +462,39 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
                 if c_alpha > 0.0:
                     tyre_alpha -= kc[K_CAMBER_THRUST] * fz * gamma / c_alpha
             fx, fy, slope = table_tyre_forces(kc, K_TYRE_TABLE, i, fz, kappa, tyre_alpha)
-            yaw_moment += table_aligning_moment(kc, K_TYRE_TABLE, i, fz, tyre_alpha)
+            mz = table_aligning_moment(kc, K_TYRE_TABLE, i, fz, tyre_alpha)
+            yaw_moment += mz
+            if rate >= 0.0:
+                # the lag follows the kinematic slip plus the compliance's: the force of the
+                # lagged slip steers and leans the wheel (no algebraic loop: the force is a
+                # function of the state), and the contact's lateral give lengthens the lag
+                target = alpha
+                axle = 0 if i < 2 else 1
+                cs_fy = kc[K_STEER_COMPLIANCE_FY + axle]
+                cs_mz = kc[K_STEER_COMPLIANCE_MZ + axle]
+                ci_fy = kc[K_CAMBER_COMPLIANCE_FY + axle]
+                c_lat = kc[K_LATERAL_COMPLIANCE + axle]
+                if (cs_fy != 0.0 or cs_mz != 0.0) and not (
+                        i < 2 and u_in[IN_ROAD_WHEEL_ANGLE_FL + i]
+                        == u_in[IN_ROAD_WHEEL_ANGLE_FL + i]):
+                    steer = cs_fy * fy + cs_mz * mz
+                    target += steer  # a steer to the left adds slip
+                    # and turns the wheel's forces with it (its slip ratio is left as the
+                    # wheel-plane speed without it: a second-order change)
+                    cd = math.cos(delta + steer)
+                    sd = math.sin(delta + steer)
+                if (ci_fy != 0.0 and kc[K_CAMBER_THRUST] != 0.0) or c_lat != 0.0:
+                    if c_alpha < 0.0:
+                        c_alpha = table_cornering_stiffness(kc, K_TYRE_TABLE, i, fz)
+                    if c_alpha > 0.0:
+                        if ci_fy != 0.0:
+                            target -= kc[K_CAMBER_THRUST] * fz * ci_fy * fy / c_alpha
+                        if c_lat != 0.0 and rate > 0.0:
+                            # L + C_alpha C_lat: rate = |v_x| / L
+                            rate = 1.0 / (1.0 / rate + c_alpha * c_lat / max(abs(v_long),
+                                                                             V_LOW))
+                acc[LAGGED_SLIP_ANGLE + i] = rate * (target - lagged)
+                alpha = target  # the slip the lag follows (the kernel's exact lag reads it)
         else:
             acc[LAGGED_SLIP_ANGLE + i] = 0.0
             fx, fy, slope = tyre_forces(kc, K_TYRE, fz, kappa, alpha)

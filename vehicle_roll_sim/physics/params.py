@@ -267,6 +267,40 @@ class VehicleParameters:
     unsprung_cg_height_rear: float = _p(0.0, "m", "the same for the rear unsprung masses",
                                         0.0, 5.0, carsim="H_WC(2,s) (mean)",
                                         source="0: at the roll centre")
+    # --- compliance (14-DOF, table tyres with relaxation lengths; 0 = none) ---------------
+    # It acts through each tyre's lagged slip (the force of the lagged slip deflects the
+    # wheel, the deflection adds to the slip the lag follows), so it needs relaxation
+    # lengths; the deflections are linear in the tyre's own force, both sides alike.
+    steer_compliance_fy_front: float = _p(0.0, "rad/N", "steer of a front wheel per unit "
+                                          "lateral tyre force (> 0 turns the wheel left for a "
+                                          "force to the left; not where the road-wheel angle "
+                                          "is given, which holds it)", -1e-3, 1e-3,
+                                          carsim="CS_FY(1,s) slope", source="0: none")
+    steer_compliance_fy_rear: float = _p(0.0, "rad/N", "the same for a rear wheel", -1e-3,
+                                         1e-3, carsim="CS_FY(2,s) slope", source="0: none")
+    steer_compliance_mz_front: float = _p(0.0, "rad/(N m)", "steer of a front wheel per unit "
+                                          "aligning moment (> 0: the wheel yields to the "
+                                          "moment)", -1e-2, 1e-2, carsim="CS_MZ(1,s) slope",
+                                          source="0: none")
+    steer_compliance_mz_rear: float = _p(0.0, "rad/(N m)", "the same for a rear wheel",
+                                         -1e-2, 1e-2, carsim="CS_MZ(2,s) slope",
+                                         source="0: none")
+    camber_compliance_fy_front: float = _p(0.0, "rad/N", "inclination of a front wheel per "
+                                           "unit lateral tyre force (> 0 leans the top right "
+                                           "for a force to the left: the force pushes the "
+                                           "wheel's bottom); acts through the camber thrust",
+                                           -1e-3, 1e-3, carsim="CI_FY(1,s) slope",
+                                           source="0: none")
+    camber_compliance_fy_rear: float = _p(0.0, "rad/N", "the same for a rear wheel", -1e-3,
+                                          1e-3, carsim="CI_FY(2,s) slope", source="0: none")
+    lateral_compliance_front: float = _p(0.0, "m/N", "lateral displacement of a front "
+                                         "wheel's contact per unit lateral force: it adds "
+                                         "C_alpha x this to the relaxation length", 0.0, 1e-3,
+                                         carsim="C_LAT(1,s) / C_LAT_AXLE(1) slope",
+                                         source="0: none")
+    lateral_compliance_rear: float = _p(0.0, "m/N", "the same for a rear wheel", 0.0, 1e-3,
+                                        carsim="C_LAT(2,s) / C_LAT_AXLE(2) slope",
+                                        source="0: none")
     # --- aerodynamic lift (14-DOF; 0 = none) ------------------------------------------------
     lift_area_front: float = _p(0.0, "m^2", "aerodynamic lift of the front axle: lift "
                                 "coefficient times area, the force 0.5 rho ClA u^2 acts up on "
@@ -334,6 +368,18 @@ class VehicleParameters:
         check_names(changes)
         return dataclasses.replace(self, **changes)  # type: ignore[arg-type]
 
+    def check_compliance(self) -> None:
+        """ParameterError when a compliance parameter is set on a vehicle without table
+        tyres with relaxation lengths (the compliance acts through the lagged slip). Checked
+        where the 14-DOF model is built, not here: a vehicle file sets its scalars before
+        its tables."""
+        compliance = [name for name in COMPLIANCE_PARAMETERS if getattr(self, name) != 0.0]
+        if compliance and (self.tyre_tables is None or self.tyre_tables.relaxation_y is None):
+            raise ParameterError(
+                f"parameter '{compliance[0]}' = {getattr(self, compliance[0]):g} needs table "
+                "tyres with relaxation lengths (the compliance acts through the lagged slip); "
+                "set it to 0 for this vehicle")
+
     def with_tyre_tables(self, tables: TyreTables | None) -> VehicleParameters:
         """A copy that runs the given table tyres (None: the Magic Formula)."""
         return dataclasses.replace(self, tyre_tables=tables)
@@ -381,6 +427,13 @@ def _build_specs() -> dict[str, ParameterSpec]:
 
 PARAMETER_SPECS: dict[str, ParameterSpec] = _build_specs()
 PARAMETER_NAMES: tuple[str, ...] = tuple(PARAMETER_SPECS)
+
+#: The compliance parameters (they need table tyres with relaxation lengths).
+COMPLIANCE_PARAMETERS: tuple[str, ...] = (
+    "steer_compliance_fy_front", "steer_compliance_fy_rear", "steer_compliance_mz_front",
+    "steer_compliance_mz_rear", "camber_compliance_fy_front", "camber_compliance_fy_rear",
+    "lateral_compliance_front", "lateral_compliance_rear",
+)
 
 #: The paper's eleven design variables (Section 4), in the order of Table 1.
 PAPER_DESIGN_VARIABLES: tuple[str, ...] = (
