@@ -59,6 +59,29 @@ MODEL_14DOF = 14
 MODEL_4DOF = 4
 
 
+def _borrowed_typer(typingctx: Any, array: Any) -> Any:
+    if not isinstance(array, types.Array):
+        return None
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        source = context.make_array(signature.args[0])(context, builder, args[0])
+        view = context.make_array(signature.return_type)(context, builder)
+        context.populate_array(view, data=source.data, shape=source.shape,
+                               strides=source.strides, itemsize=source.itemsize,
+                               meminfo=None)
+        return view._getvalue()
+
+    return array(array), codegen
+
+
+#: ``_borrowed(a)``: ``a`` without its owner (a null meminfo), for an array that outlives
+#: every use of the result (a function's argument, held by its caller). Numba counts
+#: references on an array each time an inlined function takes it, with an atomic
+#: operation (about 20 cycles) that the optimiser cannot remove across the branches of
+#: the model; on a borrowed array those counts compile to nothing.
+_borrowed: Any = intrinsic(_borrowed_typer)
+
+
 @nb.njit(cache=True)
 def advance(model: int, kc: np.ndarray, x: np.ndarray, inputs: np.ndarray, dt: float,
             k_start: int, k_stop: int, out_time: np.ndarray, out_channels: np.ndarray,
@@ -79,6 +102,10 @@ def advance(model: int, kc: np.ndarray, x: np.ndarray, inputs: np.ndarray, dt: f
     ``status`` (int64[2]) receives (code, step): code OK, NON_FINITE, ROLL_LIMIT or
     AIRBORNE; on failure ``x`` is the offending state at that step.
     """
+    # the arguments are held by the caller for the whole call
+    kc = _borrowed(kc)
+    x = _borrowed(x)
+    inputs = _borrowed(inputs)
     acc = np.zeros(N_STATES)
     ch = np.zeros(N_CHANNELS)
     wheel_torque = np.zeros(4)

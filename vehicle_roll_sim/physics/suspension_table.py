@@ -83,20 +83,23 @@ class Curve:
         return cls(tuple(float(v) for v in x), tuple(float(v) for v in y))
 
     def __call__(self, value: float) -> float:
-        packed = np.concatenate([[len(self.x)], self.x, self.y])
-        return float(_curve_value(packed, 0, value))
+        return float(_curve_value(self.packed(), 0, value))
 
     def scaled(self, factor: float) -> Curve:
         return Curve(self.x, tuple(v * factor for v in self.y))
 
     def packed(self, scale: float = 1.0) -> np.ndarray:
-        """This curve's part of the block: point count (negative for a uniform grid, which
-        the kernel indexes directly instead of bisecting), the x, the y / scale."""
-        x = np.asarray(self.x)
-        steps = np.diff(x)
-        uniform = len(x) > 2 and float(np.ptp(steps)) <= 1e-9 * float(x[-1] - x[0])
+        """This curve's part of the block: point count (negative where the inner points,
+        from the second to the last-but-one, are evenly spaced: the kernel then indexes
+        them directly instead of bisecting), the x, the y / scale, the second x and the
+        inner points' intervals per unit of x (0 when not evenly spaced)."""
+        x = np.asarray(self.x, dtype=np.float64)
+        inner = np.diff(x[1:-1])
+        uniform = len(x) > 3 and float(np.ptp(inner)) <= 1e-9 * float(x[-2] - x[1])
         count = -len(x) if uniform else len(x)
-        return np.concatenate([[count], x, np.asarray(self.y) / scale])
+        per_unit = (len(x) - 3) / float(x[-2] - x[1]) if uniform else 0.0
+        return np.concatenate([[count], x, np.asarray(self.y) / scale,
+                               [x[1] if len(x) > 2 else x[0], per_unit]])
 
 
 def check_curve(curve: Curve, *, name: str) -> None:
@@ -267,8 +270,9 @@ def _curve_value(tb: np.ndarray, o: int, value: float) -> float:
     elif value >= tb[xs + n - 2]:
         lo = n - 2
     elif uniform:
-        lo = int((value - tb[xs]) * (n - 1) / (tb[xs + n - 1] - tb[xs]))
-        lo = min(max(lo, 0), n - 2)
+        # between the evenly spaced inner points (the second to the last-but-one)
+        lo = 1 + int((value - tb[ys + n]) * tb[ys + n + 1])
+        lo = min(max(lo, 1), n - 3)
     else:
         while hi - lo > 1:
             mid = (lo + hi) // 2

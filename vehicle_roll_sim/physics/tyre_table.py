@@ -44,11 +44,15 @@ from vehicle_roll_sim.physics.suspension_table import Curve, _curve_value
 
 WHEELS = ("fl", "fr", "rl", "rr")
 
-#: Header of one carpet in the coefficient block: row count, column count, then the slips,
-#: the loads, the forces (row-major, slip x load) and the peak slip per load column.
+#: Header of one carpet in the coefficient block: row count, column count, the number m of
+#: evenly spaced slip intervals from the first slip (slips 0..m evenly spaced: the kernel
+#: indexes them directly instead of bisecting) and their count per unit of slip, then the
+#: slips, the loads, the forces (row-major, slip x load) and the peak slip per load column.
 _N_SLIP = 0
 _N_LOAD = 1
-_HEADER = 2
+_N_EVEN = 2
+_EVEN_PER_UNIT = 3
+_HEADER = 4
 
 #: Header of the whole table block: per wheel the offset of its lateral carpet, of its
 #: longitudinal carpet, and the friction ratios r_y, r_x.
@@ -61,11 +65,13 @@ TABLE_ALIGNING_OFFSET = 20  # 4: the wheel's aligning-moment carpet (0: none)
 TABLE_HEADER = 24
 
 #: A wheel's relaxation block: combine (0 multiply, 1 add), offset (m), the shortest time
-#: constant (s; 0: none), then the slip curve and the load curve (suspension_table.Curve).
+#: constant (s; 0: none), the load curve's place in the block, then the slip curve and the
+#: load curve (suspension_table.Curve).
 _RELAX_COMBINE = 0
 _RELAX_OFFSET = 1
 _RELAX_MIN_TIME = 2
-_RELAX_CURVES = 3
+_RELAX_LOAD_CURVE = 3
+_RELAX_CURVES = 4
 
 
 @dataclass(frozen=True)
@@ -105,12 +111,25 @@ class TyreCarpet:
         for j in range(len(load)):
             column = np.where(positive, np.abs(force[:, j]), -np.inf)
             peak[j] = slip[int(np.argmax(column))] if positive.any() else slip[-1]
-        return np.concatenate([[len(slip), len(load)], slip, load, force.ravel(), peak])
+        even = _even_intervals(slip)
+        per_unit = even / float(slip[even] - slip[0])
+        return np.concatenate([[len(slip), len(load), even, per_unit], slip, load,
+                               force.ravel(), peak])
 
     def slip_stiffness(self, load: float) -> float:
         """dF/dslip at zero slip for a load, N per unit slip (the first non-zero row's secant)."""
         packed = self.packed()
         return float(_carpet_stiffness(packed, 0, load))
+
+
+def _even_intervals(x: np.ndarray) -> int:
+    """The number m of intervals from ``x[0]`` that are evenly spaced (``x[0..m]``)."""
+    steps = np.diff(x)
+    span = float(x[-1] - x[0])
+    m = 1
+    while m < len(steps) and float(np.ptp(steps[:m + 1])) <= 1e-9 * span:
+        m += 1
+    return m
 
 
 def check_carpet(carpet: TyreCarpet, *, name: str) -> None:
@@ -163,8 +182,9 @@ class RelaxationLength:
         return float(_relaxation_length(packed, 0, slip_angle, load))
 
     def packed(self) -> np.ndarray:
+        slip = self.slip.packed()
         return np.concatenate([[1.0 if self.combine == "add" else 0.0, self.offset,
-                                self.min_time_constant], self.slip.packed(),
+                                self.min_time_constant, _RELAX_CURVES + len(slip)], slip,
                                self.load.packed()])
 
 
@@ -238,14 +258,11 @@ class TyreTables:
 
 
 @nb.njit(cache=True, inline="always")
-def _bracket(grid: np.ndarray, start: int, n: int, value: float) -> int:
-    """Index i of the interval [grid[i], grid[i+1]] holding value (clamped to the ends)."""
+def _bisect(grid: np.ndarray, start: int, n: int, value: float) -> int:
+    """Index i of the interval [grid[i], grid[i+1]] holding value, for a value inside the
+    grid (the callers handle the ends)."""
     lo = 0
     hi = n - 1
-    if value <= grid[start]:
-        return 0
-    if value >= grid[start + n - 1]:
-        return n - 2
     while hi - lo > 1:
         mid = (lo + hi) // 2
         if grid[start + mid] <= value:
@@ -264,7 +281,10 @@ def _load_weights(tb: np.ndarray, o: int, fz: float) -> tuple[int, int, float, f
     first = tb[loads]
     if n_load == 1 or fz <= first:
         return -1, 0, 1.0 - fz / first, fz / first
-    j = _bracket(tb, loads, n_load, fz)
+    if fz >= tb[loads + n_load - 1]:
+        j = n_load - 2
+    else:
+        j = _bisect(tb, loads, n_load, fz)
     f0 = tb[loads + j]
     f1 = tb[loads + j + 1]
     w1 = (fz - f0) / (f1 - f0)  # > 1 above the last column: linear extrapolation
@@ -296,7 +316,12 @@ def _carpet_force_at(tb: np.ndarray, o: int, j0: int, j1: int, w0: float, w1: fl
         row = n_slip - 2
         w = 1.0
     else:
-        row = _bracket(tb, slips, n_slip, s)
+        even = int(tb[o + _N_EVEN])
+        if s < tb[slips + even]:
+            row = int((s - tb[slips]) * tb[o + _EVEN_PER_UNIT])
+            row = min(max(row, 0), even - 1)
+        else:
+            row = even + _bisect(tb, slips + even, n_slip - even, s)
         s0 = tb[slips + row]
         w = (s - s0) / (tb[slips + row + 1] - s0)
     lo = forces + row * n_load
@@ -344,7 +369,7 @@ def _carpet_stiffness(tb: np.ndarray, o: int, fz: float) -> float:
     return _carpet_force(tb, o, fz, s) / s
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def table_tyre_forces(tb: np.ndarray, start: int, wheel: int, fz: float, slip_ratio: float,
                       slip_angle: float) -> tuple[float, float, float]:
     """(Fx, Fy, Fx / slip_ratio secant) of one wheel's table tyre, as ``tyre.tyre_forces``.
@@ -388,7 +413,7 @@ def _relaxation_length(tb: np.ndarray, o: int, slip_angle: float, fz: float) -> 
     """The relaxation block at ``tb[o]`` (:meth:`RelaxationLength.packed`) at a lagged slip
     angle and a load, m (never below 1 mm)."""
     slip_curve = o + _RELAX_CURVES
-    load_curve = slip_curve + 1 + 2 * abs(int(tb[slip_curve]))
+    load_curve = o + int(tb[o + _RELAX_LOAD_CURVE])
     a = _curve_value(tb, slip_curve, abs(slip_angle))
     b = _curve_value(tb, load_curve, fz)
     if tb[o + _RELAX_COMBINE] > 0.5:
