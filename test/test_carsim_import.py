@@ -175,7 +175,8 @@ def test_twist_road_uses_roll_e_and_derives_speed() -> None:
     assert np.max(np.abs(heights)) == pytest.approx(0.19, abs=0.01)
     # left and right moguls in opposite phase
     assert np.corrcoef(heights[:, 0], heights[:, 1])[0, 1] < -0.5
-    assert np.all(np.isnan(benchmark.inputs.road_wheel_angle_fl))
+    # no Steer_L1: the wheel's heading against the body's (see below)
+    assert provenance["channels_used"]["road_wheel_angle_fl"] == "Yaw_L1,Yaw"
     assert np.all(benchmark.inputs.steering_wheel_angle == 0)
 
 
@@ -440,3 +441,22 @@ def test_lone_csv_needs_no_vs_and_applies_defaults() -> None:
 def test_missing_path() -> None:
     with pytest.raises(CarsimError, match="no such file or folder"):
         import_carsim("/nonexistent/run")
+
+
+def test_road_wheel_angles_from_the_wheels_heading_when_steer_l1_is_absent() -> None:
+    """The pickup run has no Steer_L1/R1 but its wheels' and body's headings: the front
+    road-wheel angles are Yaw_L1 - Yaw (CarSim's driver steers +-2 deg to hold the path),
+    with a note; a run with Steer_L1 keeps it."""
+    pickup = CARSIM / "twist_road_6kmh_pickup"
+    if not pickup.is_dir():
+        pytest.skip(f"{pickup} not present")
+    benchmark = import_carsim(pickup, read_parameters=False)
+    provenance = benchmark.metadata["provenance"]
+    assert provenance["channels_used"]["road_wheel_angle_fl"] == "Yaw_L1,Yaw"
+    assert "Yaw_R1 - Yaw" in provenance["notes"]["road_wheel_angle_fr"]
+    fl = benchmark.inputs.road_wheel_angle_fl
+    assert np.all(np.isfinite(fl))
+    assert 1.5 < math.degrees(float(np.max(np.abs(fl)))) < 2.5
+    dlc = import_carsim(CARSIM / "export_csv_dlc120_cclass" / "LastRun.csv",
+                        read_parameters=False)
+    assert dlc.metadata["provenance"]["channels_used"]["road_wheel_angle_fl"] == "Steer_L1"

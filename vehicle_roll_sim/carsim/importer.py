@@ -53,6 +53,9 @@ DEFAULT_UNITS: dict[str, str] = {
     "Steer_SW": "deg",
     "Steer_L1": "deg",
     "Steer_R1": "deg",
+    "Yaw": "deg",
+    "Yaw_L1": "deg",
+    "Yaw_R1": "deg",
     "Vx": "km/h",
     "Vy": "km/h",
     "Zgnd_L1": "m",
@@ -76,6 +79,9 @@ CHANNEL_DIMENSIONS: dict[str, Dimension] = {
     "Steer_SW": ANGLE,
     "Steer_L1": ANGLE,
     "Steer_R1": ANGLE,
+    "Yaw": ANGLE,
+    "Yaw_L1": ANGLE,
+    "Yaw_R1": ANGLE,
     "Vx": SPEED,
     "Vy": SPEED,
     "Zgnd_L1": LENGTH,
@@ -462,13 +468,20 @@ def _build(
         steering = np.zeros(n)
         notes["steering_wheel_angle"] = "Steer_SW not in the file: 0"
     road_wheel: dict[str, np.ndarray] = {}
-    for field_name, channel in (
-        ("road_wheel_angle_fl", "Steer_L1"),
-        ("road_wheel_angle_fr", "Steer_R1"),
+    for field_name, channel, wheel_yaw in (
+        ("road_wheel_angle_fl", "Steer_L1", "Yaw_L1"),
+        ("road_wheel_angle_fr", "Steer_R1", "Yaw_R1"),
     ):
         if converter.has(channel):
             road_wheel[field_name] = converter.si(channel)
             channels_used[field_name] = channel
+        elif converter.has(wheel_yaw) and converter.has("Yaw"):
+            # the wheel's heading against the body's is its steer (a driver's, a roll
+            # steer's, a compliance's: all of it, as Steer_L1 would be)
+            relative = converter.si(wheel_yaw) - converter.si("Yaw")
+            road_wheel[field_name] = np.angle(np.exp(1j * relative))
+            channels_used[field_name] = f"{wheel_yaw},Yaw"
+            notes[field_name] = f"derived: {wheel_yaw} - Yaw ({channel} not in the file)"
         else:
             road_wheel[field_name] = np.full(n, np.nan)
             notes[field_name] = (
