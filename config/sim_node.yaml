@@ -86,6 +86,10 @@
     contact_lean_radius: 0.0  # free tyre radius for the contact point of a leaning wheel: t
     unsprung_cg_height_front: 0.0  # height above the ground of the front unsprung masses' CG: t
     unsprung_cg_height_rear: 0.0  # the same for the rear unsprung masses
+    static_toe_front: 0.0  # static toe-in of each front wheel (turns the left wheel rig
+    static_toe_rear: 0.0  # static toe-in of each rear wheel
+    static_camber_front: 0.0  # static camber of each front wheel against the body (top 
+    static_camber_rear: 0.0  # static camber of each rear wheel (top outward > 0)
     steer_compliance_fy_front: 0.0  # steer of a front wheel per unit lateral tyre force
     steer_compliance_fy_rear: 0.0  # the same for a rear wheel
     steer_compliance_mz_front: 0.0  # steer of a front wheel per unit aligning moment (>

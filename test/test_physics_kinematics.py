@@ -106,6 +106,39 @@ def test_camber_thrust_is_load_times_stiffness_times_inclination() -> None:
                                -0.6 * fz * axle_roll, rtol=1e-12)
 
 
+def test_static_toe_and_camber_add_to_the_kinematics() -> None:
+    """A_TOE and A_CAMBER: a constant toe-in (left wheel right, right wheel left; not on a
+    given front wheel angle) and a constant camber (top outward) on top of the curves, on an
+    independent and on a solid axle."""
+    params = VehicleParameters(toe_jounce_rear=0.2, static_toe_front=0.004,
+                               static_toe_rear=0.002, tyre_camber_stiffness=0.6,
+                               static_camber_front=-0.01, static_camber_rear=0.005)
+    x = _rolling_state(params)
+    jounce = np.array([0.0, 0.0, 0.03, -0.04])
+    x[UNSPRUNG_POSITION:UNSPRUNG_POSITION + 4] = jounce
+    _, ch = _evaluate(params.replace(tyre_camber_stiffness=0.0), x)
+    toe = np.array([0.004, 0.004, 0.002 + 0.2 * 0.03, 0.002 - 0.2 * 0.04])
+    np.testing.assert_allclose(ch[CH_SLIP_ANGLE:CH_SLIP_ANGLE + 4],
+                               [-toe[0], toe[1], -toe[2], toe[3]], rtol=1e-12)
+    _, ch = _evaluate(params.replace(tyre_camber_stiffness=0.0), x, given_angles=True)
+    np.testing.assert_allclose(ch[CH_SLIP_ANGLE:CH_SLIP_ANGLE + 2], 0.0, atol=1e-15)
+    # camber: with toe out of the way the lateral force is the thrust of the inclination
+    no_toe = params.replace(toe_jounce_rear=0.0, static_toe_front=0.0, static_toe_rear=0.0)
+    _, ch = _evaluate(no_toe, _rolling_state(no_toe))
+    camber = np.array([-0.01, -0.01, 0.005, 0.005])
+    gamma = np.array([-camber[0], camber[1], -camber[2], camber[3]])  # top right > 0
+    fz = ch[CH_NORMAL_FORCE:CH_NORMAL_FORCE + 4]
+    np.testing.assert_allclose(ch[CH_LATERAL_FORCE:CH_LATERAL_FORCE + 4], -0.6 * fz * gamma,
+                               rtol=1e-12)
+    # symmetric: no net lateral force, no roll
+    assert abs(float(np.sum(ch[CH_LATERAL_FORCE:CH_LATERAL_FORCE + 4]))) < 1e-9
+    solid = no_toe.replace(solid_axle_rear=1.0)
+    _, ch = _evaluate(solid, _rolling_state(solid))
+    np.testing.assert_allclose(ch[CH_LATERAL_FORCE + 2:CH_LATERAL_FORCE + 4],
+                               -0.6 * ch[CH_NORMAL_FORCE + 2:CH_NORMAL_FORCE + 4] * gamma[2:],
+                               rtol=1e-12)
+
+
 def test_lift_unloads_each_axle_by_its_dynamic_pressure() -> None:
     params = VehicleParameters(lift_area_front=0.5, lift_area_rear=-0.2, drag_area=0.0,
                                rolling_resistance=0.0)
@@ -169,3 +202,15 @@ def test_carsim_kinematics_and_aero_rules_on_the_c_class() -> None:
     default = read_vehicle_parameters(CCLASS / "LastRun_echo.par")
     assert not {"toe_jounce_rear", "lift_area_front", "tyre_camber_stiffness"} & set(
         default.parameters)
+
+
+def test_carsim_static_alignment_of_the_hybrid() -> None:
+    """The hybrid's .par: A_CAMBER(1,s) -0.5 deg, A_TOE(1,s) 0.2 deg, the rear 0."""
+    par = CCLASS.parent / "vhf_rough_road_accel" / "2023-11-28_10.45.17_echo.par"
+    if not par.is_file():
+        pytest.skip(f"{par} not present")
+    values = read_vehicle_parameters(par, extended=True).parameters
+    assert values["static_camber_front"] == pytest.approx(math.radians(-0.5))
+    assert values["static_toe_front"] == pytest.approx(math.radians(0.2))
+    assert values["static_camber_rear"] == 0.0 and values["static_toe_rear"] == 0.0
+    assert "static_camber_front" not in read_vehicle_parameters(par).parameters

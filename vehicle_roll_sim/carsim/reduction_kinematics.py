@@ -17,6 +17,8 @@ Rules (``docs/carsim.md`` states them with the others):
   masses' CG at the wheel centre).
 * ``contact_lean_radius``: the mean ``R0`` (the contact point of a leaning wheel: its lowest
   point, ``(R0 - Fz / k_t) sin(inclination)`` beside the wheel centre).
+* ``static_toe_<axle>``, ``static_camber_<axle>``: ``A_TOE(a,s)``, ``A_CAMBER(a,s)`` (toe-in
+  and camber, top outward, at design), mean of left and right.
 
 A keyword that is absent leaves its parameter out (0: none, the vehicle as before); a table
 that cannot be used raises :class:`~vehicle_roll_sim.errors.CarsimError` naming the file, the
@@ -60,7 +62,19 @@ def suspension_kinematics(r: Reduction) -> None:
     attempt(_contact_lean, r)
     for axle_name, axle in AXLES:
         attempt(_unsprung_cg_height, r, axle_name, axle)
+        for ours, keyword in (("static_toe", "A_TOE"), ("static_camber", "A_CAMBER")):
+            attempt(_static_alignment, r, f"{ours}_{axle_name}", keyword, axle)
     aerodynamics(r)
+
+
+def _static_alignment(r: Reduction, ours: str, keyword: str, axle: int) -> None:
+    values: list[float] = []
+    inputs: list[dict[str, Any]] = []
+    for side in (1, 2):
+        quantity = r.reducer.scalar(keyword, (axle, side), ANGLE)
+        values.append(quantity.value)
+        inputs.extend(quantity.inputs)
+    r.put(ours, mean(values), inputs, f"{keyword}({axle},1|2), mean of left and right", "rad")
 
 
 def _unsprung_cg_height(r: Reduction, axle_name: str, axle: int) -> None:

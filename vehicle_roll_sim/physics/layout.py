@@ -172,7 +172,10 @@ K_STEER_COMPLIANCE_FY = 69
 K_STEER_COMPLIANCE_MZ = 71
 K_CAMBER_COMPLIANCE_FY = 73
 K_LATERAL_COMPLIANCE = 75
-K_TYRE = 77  # Magic Formula tyre block
+#: static toe-in and camber (top outward) of each axle's wheels, rad (A_TOE, A_CAMBER)
+K_STATIC_TOE = 77
+K_STATIC_CAMBER = 79
+K_TYRE = 81  # Magic Formula tyre block
 N_COEFFICIENTS = K_TYRE + N_TYRE_COEFFICIENTS
 #: A table-tyre vehicle's table block (tyre_table.TyreTables.packed) follows at N_COEFFICIENTS.
 K_TYRE_TABLE = N_COEFFICIENTS

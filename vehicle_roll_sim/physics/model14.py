@@ -123,7 +123,9 @@ from vehicle_roll_sim.physics.layout import (
     K_SPRING,
     K_SPRING_TRACK,
     K_SPRUNG_MASS,
+    K_STATIC_CAMBER,
     K_STATIC_LOAD,
+    K_STATIC_TOE,
     K_STEER_COMPLIANCE_FY,
     K_STEER_COMPLIANCE_MZ,
     K_STEERING_RATIO,
@@ -262,6 +264,8 @@ def coefficients(params: VehicleParameters) -> np.ndarray:
                                                              p.camber_compliance_fy_rear)
     kc[K_LATERAL_COMPLIANCE:K_LATERAL_COMPLIANCE + 2] = (p.lateral_compliance_front,
                                                          p.lateral_compliance_rear)
+    kc[K_STATIC_TOE:K_STATIC_TOE + 2] = (p.static_toe_front, p.static_toe_rear)
+    kc[K_STATIC_CAMBER:K_STATIC_CAMBER + 2] = (p.static_camber_front, p.static_camber_rear)
     if p.tyre_tables is not None:
         kc[K_TYRE_MODEL] = 1.0
         kc = np.concatenate([kc, p.tyre_tables.packed()])
@@ -402,19 +406,23 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         left = i == 0 or i == 2
         # suspension kinematics against jounce (toe-in and camber per unit compression)
         jounce = zu - (z + yi * phi - xi * theta)
+        axle = 0 if i < 2 else 1
+        static_toe = kc[K_STATIC_TOE + axle]
         if i < 2:
             toe_slope = kc[K_TOE_FRONT]
             if u_in[IN_ROAD_WHEEL_ANGLE_FL + i] == u_in[IN_ROAD_WHEEL_ANGLE_FL + i]:
                 toe_slope = 0.0  # a given road-wheel angle is the wheel's whole steer
+                static_toe = 0.0
             camber_slope = kc[K_CAMBER_FRONT]
         else:
             toe_slope = kc[K_TOE_REAR]
             camber_slope = kc[K_CAMBER_REAR]
-        if toe_slope != 0.0 or (susp > 0 and i >= 2 and kc[susp + SUSP_TOE + i] > 0.0):
+        if toe_slope != 0.0 or static_toe != 0.0 or (
+                susp > 0 and i >= 2 and kc[susp + SUSP_TOE + i] > 0.0):
             # toe-in turns a left wheel right and a right wheel left (a front toe curve
             # applies only where the wheel angle is derived, as its slope)
             toe = kinematic_curve(kc, susp if (i >= 2 or toe_slope != 0.0) else 0,
-                                  SUSP_TOE, i, jounce, toe_slope)
+                                  SUSP_TOE, i, jounce, toe_slope) + static_toe
             delta += -toe if left else toe
         if i < 2 or delta != 0.0:
             cd = math.cos(delta)
@@ -438,11 +446,14 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
             # inclination to the road, > 0 top to the right (about +x): the body's roll plus
             # the wheel's camber against the body (top outward > 0)
             if solid:
-                # a solid axle's wheels lean with the axle
+                # a solid axle's wheels lean with the axle (and their static camber on it)
                 j = UNSPRUNG_POSITION + (0 if i < 2 else 2)
+                camber = kc[K_STATIC_CAMBER + axle]
                 gamma = (x[j] - x[j + 1]) / kc[K_TRACK_FRONT if i < 2 else K_TRACK_REAR]
+                gamma = gamma - camber if left else gamma + camber
             else:
-                camber = kinematic_curve(kc, susp, SUSP_CAMBER, i, jounce, camber_slope)
+                camber = (kinematic_curve(kc, susp, SUSP_CAMBER, i, jounce, camber_slope)
+                          + kc[K_STATIC_CAMBER + axle])
                 gamma = phi - camber if left else phi + camber
         if table_tyres:
             # the tyre sees its lagged slip angle where it has a relaxation length:
@@ -469,7 +480,6 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
                 # lagged slip steers and leans the wheel (no algebraic loop: the force is a
                 # function of the state), and the contact's lateral give lengthens the lag
                 target = alpha
-                axle = 0 if i < 2 else 1
                 cs_fy = kc[K_STEER_COMPLIANCE_FY + axle]
                 cs_mz = kc[K_STEER_COMPLIANCE_MZ + axle]
                 ci_fy = kc[K_CAMBER_COMPLIANCE_FY + axle]

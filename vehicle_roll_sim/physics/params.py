@@ -267,6 +267,20 @@ class VehicleParameters:
     unsprung_cg_height_rear: float = _p(0.0, "m", "the same for the rear unsprung masses",
                                         0.0, 5.0, carsim="H_WC(2,s) (mean)",
                                         source="0: at the roll centre")
+    static_toe_front: float = _p(0.0, "rad", "static toe-in of each front wheel (turns the "
+                                 "left wheel right and the right wheel left); applied only "
+                                 "where the front wheel angle comes from the steering wheel "
+                                 "(a given road-wheel angle holds it)", -0.1, 0.1,
+                                 carsim="A_TOE(1,s) (mean)", source="0: none")
+    static_toe_rear: float = _p(0.0, "rad", "static toe-in of each rear wheel", -0.1, 0.1,
+                                carsim="A_TOE(2,s) (mean)", source="0: none")
+    static_camber_front: float = _p(0.0, "rad", "static camber of each front wheel against "
+                                    "the body (top outward > 0); it acts through the camber "
+                                    "thrust and the leaning wheel's contact point", -0.2, 0.2,
+                                    carsim="A_CAMBER(1,s) (mean)", source="0: none")
+    static_camber_rear: float = _p(0.0, "rad", "static camber of each rear wheel (top "
+                                   "outward > 0)", -0.2, 0.2, carsim="A_CAMBER(2,s) (mean)",
+                                   source="0: none")
     # --- compliance (14-DOF, table tyres with relaxation lengths; 0 = none) ---------------
     # It acts through each tyre's lagged slip (the force of the lagged slip deflects the
     # wheel, the deflection adds to the slip the lag follows), so it needs relaxation
