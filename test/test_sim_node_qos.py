@@ -113,7 +113,10 @@ def test_a_stopped_reliable_subscriber_does_not_stall_realtime(ros_domain_id: in
           f"(bare sleep loop {floor_p99:.2f} ms); max step {steps_ms.max():.1f} ms; "
           f"reset answered in {reset_s * 1e3:.0f} ms")
     assert len(window) >= 0.95 * span_s * 1e3 / PERIOD_MS, "samples missing at the publisher"
-    assert steps_ms.max() < 100.0, "the publisher stalled"
+    # a stall on the stopped peer lasts as long as the stop (5 s) or a writer's blocking
+    # time; a loaded machine alone gives gaps of some 100 ms (seen: 138 ms with the bare
+    # sleep loop's p99 at 9.8 ms), so the bar is well below the stop and above that noise
+    assert steps_ms.max() < 500.0, "the publisher stalled"
     assert p99 <= limit, f"p99 period error {p99:.2f} ms > {limit:.2f} ms"
     assert np.all(np.diff([p[1] for p in window]) > 0)
     assert reset_s < 2.0
