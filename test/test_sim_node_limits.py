@@ -106,7 +106,11 @@ def test_largest_request_keeps_the_realtime_period(ros_domain_id: int,
           f"p99 {np.percentile(gaps, 99) * 1e3:.1f} ms, max {gaps.max() * 1e3:.1f} ms; "
           f"gaps over 30 ms (s after the start, ms): {late}")
     assert finished - started > 0.2  # a request long enough to matter
-    assert gaps.max() <= 0.050, f"roll_state stopped for {gaps.max() * 1e3:.0f} ms"
+    # a request that blocked the realtime path would stop roll_state for its whole length
+    # (here > 0.2 s); the bar is 50 ms, or the idle gaps plus 50 ms on a machine that is
+    # itself loaded (seen: 72 ms under a parallel test run and numba compilation)
+    limit = max(0.050, float(idle.max()) + 0.050)
+    assert gaps.max() <= limit, f"roll_state stopped for {gaps.max() * 1e3:.0f} ms"
 
 
 def test_requests_over_the_limits_are_refused(ros_domain_id: int, node_log_dir: Path) -> None:
