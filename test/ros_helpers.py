@@ -24,6 +24,7 @@ from __future__ import annotations
 import contextlib
 import sys
 import threading
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, Generic, NoReturn, TypeVar
@@ -76,6 +77,10 @@ def executable_command(name: str, *args: str) -> list[str]:
 
 class NodeProcess(processes.NodeProcess):
     """A node process started by :func:`start_node`; its failures fail the test."""
+
+    def _note(self, message: str) -> None:
+        warnings.warn(f"{self.name}: {message}; log {self.log_path}:\n{self.log_tail(80)}",
+                      stacklevel=2)
 
     def _fail(self, message: str) -> NoReturn:
         pytest.fail(f"{self.name}: {message}; log {self.log_path}:\n{self.log_tail()}",

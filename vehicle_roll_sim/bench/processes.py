@@ -251,6 +251,10 @@ class NodeProcess:
     def log_tail(self, lines: int = 40) -> str:
         return "\n".join(self.log_text().splitlines()[-lines:])
 
+    def _note(self, message: str) -> None:
+        """Something to report that does not fail the run (here: on stderr)."""
+        sys.stderr.write(f"{self.name}: {message}; log {self.log_path}:\n{self.log_tail()}\n")
+
     def _fail(self, message: str) -> NoReturn:
         raise HarnessError(f"{self.name}: {message}; log {self.log_path}:\n{self.log_tail()}")
 
@@ -304,6 +308,8 @@ class NodeProcess:
             self._signal(signal.SIGINT)
             code = self.wait_exit(timeout)
             if code is None:
+                self._signal(signal.SIGUSR1)  # the nodes' stacks into the log (run_node)
+                self.wait_exit(1.0)
                 self._signal(signal.SIGTERM)
                 if self.wait_exit(5.0) is None:
                     self._signal(signal.SIGKILL)
@@ -312,6 +318,9 @@ class NodeProcess:
         else:
             code = already
         self._signal(signal.SIGKILL)  # leave no stray children behind
+        from vehicle_roll_sim.nodes.spin import WATCHDOG_MESSAGE  # rclpy: only here
+        if WATCHDOG_MESSAGE in self.log_text():
+            self._note(f"its exit watchdog ended it ({WATCHDOG_MESSAGE})")
         assert code is not None
         if ok_returncodes is not None and code not in ok_returncodes:
             how = "had exited by itself" if already is not None else "exited after SIGINT"

@@ -8,12 +8,17 @@ Only the rclpy API that Jazzy and Kilted share: plain ``rclpy.init(args=...)`` a
 from __future__ import annotations
 
 import contextlib
+import faulthandler
 import os
+import signal
+import sys
+import threading
 import time
 from collections.abc import Callable, Iterator
 from typing import Any, TypeVar
 
 import rclpy
+from rclpy.context import Context
 from rclpy.exceptions import InvalidParameterTypeException, ParameterException
 from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.logging import get_logger
@@ -26,6 +31,11 @@ EXIT_BAD_INPUT, EXIT_FAILED = 2, 1
 #: how long a starting node looks for another node of its fully qualified name, s
 #: (discovery on one machine: mostly 0.1 s, up to 3 s when a first announcement is missed)
 DUPLICATE_WAIT_S = 3.0
+#: once rclpy has shut down (Ctrl-C, SIGTERM, an external shutdown), how long the process
+#: may take to exit before :class:`ExitWatchdog` ends it, s (a clean stop takes < 1 s)
+EXIT_GRACE_S = 6.0
+#: what :class:`ExitWatchdog` writes to stderr when it ends a process
+WATCHDOG_MESSAGE = "did not exit in time after its shutdown"
 
 
 def prefer_synchronous_publishing() -> None:
@@ -85,6 +95,49 @@ def spin_executor(executor: Executor) -> None:
         executor.spin()
 
 
+class ExitWatchdog:
+    """A node asked to stop stops: once ``context`` has shut down, the process has
+    ``grace_s`` s to exit; after that every thread's Python stack goes to stderr (the
+    node's log) and the process ends with :attr:`code` (``os._exit``).
+
+    Seen once on Jazzy in CI (sim_node, realtime on an outside /clock, a
+    MultiThreadedExecutor): the process was still running 10 s after SIGINT, where it
+    hung unknown (these stacks will say). Nothing a node keeps is lost by the hard exit:
+    results and checkpoints are written before the context goes down (the recorder
+    shuts rclpy down only after its bag is closed).
+    """
+
+    POLL_S = 0.1
+
+    def __init__(self, name: str, context: Context, grace_s: float = EXIT_GRACE_S) -> None:
+        self.code = 0
+        self._name = name
+        self._context = context
+        self._grace_s = grace_s
+        self._thread = threading.Thread(target=self._watch, name=f"{name}_exit_watchdog",
+                                        daemon=True)
+        self._thread.start()
+
+    def _shut_down(self) -> bool:
+        try:
+            return not self._context.ok()
+        except Exception:  # noqa: BLE001 - a context already torn down is shut down
+            return True
+
+    def _watch(self) -> None:
+        while not self._shut_down():
+            time.sleep(self.POLL_S)
+        time.sleep(self._grace_s)
+        # still here: the interpreter did not exit in time
+        sys.stderr.write(f"[{self._name}] {WATCHDOG_MESSAGE} ({self._grace_s:g} s); "
+                         "the threads still running:\n")
+        faulthandler.dump_traceback(sys.stderr, all_threads=True)
+        sys.stderr.write(f"[{self._name}] exiting now (code {self.code})\n")
+        sys.stderr.flush()
+        sys.stdout.flush()
+        os._exit(self.code)
+
+
 def _hint(err: BaseException) -> str:
     """What to write instead, for an integer given to a double parameter."""
     if isinstance(err, InvalidParameterTypeException) and "'INTEGER'" in str(err) \
@@ -96,17 +149,26 @@ def _hint(err: BaseException) -> str:
 
 def run_node(name: str, make_node: Callable[[], NodeT], *, args: list[str] | None = None,
              run: Callable[[NodeT], int] = spin, synchronous_publishing: bool = False,
-             **init_options: Any) -> None:
+             exit_grace_s: float | None = EXIT_GRACE_S, **init_options: Any) -> None:
     """Start rclpy, make the node, ``run`` it (default: spin until stopped), destroy it,
     shut rclpy down and exit with ``run``'s code. Ctrl-C and an external shutdown end it
     quietly (code 0); a bad parameter, file or bag (``ParameterException``,
     :class:`~vehicle_roll_sim.errors.VrsInputError`) logs one error line and exits 2, any
-    other :class:`~vehicle_roll_sim.errors.VrsError` exits 1 the same way."""
+    other :class:`~vehicle_roll_sim.errors.VrsError` exits 1 the same way.
+
+    The process is expected to exit when this returns: once rclpy has shut down it has
+    ``exit_grace_s`` s to do so (:class:`ExitWatchdog`); None: no watchdog (a caller
+    whose process goes on, such as a test)."""
     if synchronous_publishing:
         prefer_synchronous_publishing()
+    # SIGUSR1 writes every thread's Python stack to stderr (the node's log): what a node
+    # that does not stop is doing (the test harness asks before it kills)
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
     code = 0
     try:
         rclpy.init(args=args, **init_options)
+        watchdog = (ExitWatchdog(name, rclpy.get_default_context(), exit_grace_s)
+                    if exit_grace_s is not None else None)
         try:
             node = make_node()
             try:
@@ -120,6 +182,8 @@ def run_node(name: str, make_node: Callable[[], NodeT], *, args: list[str] | Non
             get_logger(name).error(str(err))
             code = EXIT_FAILED
         finally:
+            if watchdog is not None:
+                watchdog.code = code
             rclpy.try_shutdown()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
