@@ -21,6 +21,7 @@ import rclpy
 from rclpy.context import Context
 from rclpy.exceptions import InvalidParameterTypeException, ParameterException
 from rclpy.executors import Executor, ExternalShutdownException
+from rclpy.experimental import EventsExecutor
 from rclpy.logging import get_logger
 from rclpy.node import Node
 
@@ -34,6 +35,8 @@ DUPLICATE_WAIT_S = 3.0
 #: once rclpy has shut down (Ctrl-C, SIGTERM, an external shutdown), how long the process
 #: may take to exit before :class:`ExitWatchdog` ends it, s (a clean stop takes < 1 s)
 EXIT_GRACE_S = 6.0
+#: :func:`spin_events` looks at the context at least this often, s
+EVENTS_SPIN_S = 0.5
 #: what :class:`ExitWatchdog` writes to stderr when it ends a process
 WATCHDOG_MESSAGE = "did not exit in time after its shutdown"
 
@@ -61,6 +64,24 @@ def spin(node: Node, executor: Executor | None = None) -> int:
     """Spin ``node`` (on ``executor``, default rclpy's) until Ctrl-C or a shutdown; 0."""
     with contextlib.suppress(ExternalShutdownException):
         rclpy.spin(node, executor=executor)
+    return 0
+
+
+def spin_events(node: Node) -> int:
+    """Spin ``node`` on rclpy's EventsExecutor (``rclpy.experimental``, Jazzy and Kilted)
+    until Ctrl-C or a shutdown; 0. It reacts to each DDS event instead of building a wait
+    set over every entity of the node for every message, which the default executor does
+    (37 % of sim_node's CPU in a lockstep replay). ``spin_once`` with a timeout, not
+    ``spin``: the loop sees the context go down."""
+    executor = EventsExecutor(context=node.context)
+    executor.add_node(node)
+    try:
+        while node.context.ok():
+            executor.spin_once(timeout_sec=EVENTS_SPIN_S)
+    except ExternalShutdownException:
+        pass
+    finally:
+        executor.shutdown()
     return 0
 
 
