@@ -74,6 +74,7 @@
     contact_lean_radius: 0.0  # free tyre radius for the contact point of a leaning wheel: t
     unsprung_cg_height_front: 0.0  # height above the ground of the front unsprung masses' CG: t
     unsprung_cg_height_rear: 0.0  # the same for the rear unsprung masses
+    inclined_roll_axis: 0.0  # 1: each axle's links push the body sideways at that axle's roll centre (CarSim --extended-physics)
     static_toe_front: 0.0  # static toe-in of each front wheel (turns the left wheel rig
     static_toe_rear: 0.0  # static toe-in of each rear wheel
     static_camber_front: 0.0  # static camber of each front wheel against the body (top 

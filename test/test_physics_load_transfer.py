@@ -1,5 +1,6 @@
 """Lateral load transfer terms of the 14-DOF model (issue 11, CarSim fidelity): the contact
-point of a leaning wheel, the unsprung masses' own CG height and the roll-centre migration,
+point of a leaning wheel, the unsprung masses' own CG height, the roll-centre migration and
+the inclined roll axis,
 each against its analytic value at a chosen state; their CarSim rules on the C-Class; and the
 extended C-Class DLC's fidelity with them.
 
@@ -17,6 +18,7 @@ from scipy.interpolate import CubicSpline
 
 from vehicle_roll_sim.carsim.reduction import read_vehicle_parameters
 from vehicle_roll_sim.physics import model14
+from vehicle_roll_sim.physics.engine import simulate
 from vehicle_roll_sim.physics.layout import (
     CH_LATERAL_ACCELERATION,
     CH_LATERAL_FORCE,
@@ -34,9 +36,11 @@ from vehicle_roll_sim.physics.layout import (
     UNSPRUNG_POSITION,
     UNSPRUNG_VELOCITY,
     WHEEL_SPEED,
+    YAW_RATE,
 )
 from vehicle_roll_sim.physics.params import VehicleParameters
 from vehicle_roll_sim.physics.suspension_table import Curve, SuspensionTables
+from vehicle_roll_sim.series import InputSeries
 
 SPEED = 20.0
 CARSIM = Path(__file__).resolve().parents[2] / "shared" / "carsim"
@@ -225,3 +229,63 @@ def test_migration_curves_round_trip_through_the_vehicle_file(tmp_path: Path) ->
     loaded = load_vehicle_file(path)
     assert loaded.suspension_tables == tables
     assert loaded.contact_lean_radius == 0.33 and loaded.unsprung_cg_height_rear == 0.3
+
+
+def test_inclined_roll_axis_moment_is_the_slope_times_the_links_yaw_moment() -> None:
+    """Each axle's link force reaches the body at its own roll centre: about the roll axis
+    point under the CG the front one acts a slope lower, the rear one b slope higher, the
+    roll moment (h_r - h_f) / L (a F_f - b F_r), F the tyres' force less the unsprung masses'
+    inertia. Nothing but the body's roll sees it."""
+    base = VehicleParameters(roll_centre_height_front=0.03, roll_centre_height_rear=0.15)
+    inclined = base.replace(inclined_roll_axis=1.0)
+    x = _state(base, lateral_speed=0.6)
+    x[YAW_RATE] = 0.2  # front and rear slip angles differ: a F_f != b F_r
+    acc0, ch = _evaluate(base, x)
+    acc1, _ = _evaluate(inclined, x)
+    fy = ch[CH_LATERAL_FORCE:CH_LATERAL_FORCE + 4]  # no steer: the body frame
+    a_y = ch[CH_LATERAL_ACCELERATION]
+    assert a_y == pytest.approx(float(np.sum(fy)) / base.total_mass, rel=1e-12)
+    a, b = base.cg_to_front_axle, base.cg_to_rear_axle
+    link_f = fy[0] + fy[1] - 2.0 * base.unsprung_mass_front * a_y
+    link_r = fy[2] + fy[3] - 2.0 * base.unsprung_mass_rear * a_y
+    assert abs(a * link_f - b * link_r) > 100.0
+    moment = (0.15 - 0.03) / base.wheelbase * (a * link_f - b * link_r)
+    assert (acc1[ROLL_RATE] - acc0[ROLL_RATE]) * base.roll_inertia == pytest.approx(
+        moment, rel=1e-9)
+    for k in (HEAVE_RATE, PITCH_RATE, LATERAL_SPEED, YAW_RATE):
+        assert acc1[k] == acc0[k]
+    np.testing.assert_array_equal(acc1[UNSPRUNG_VELOCITY:UNSPRUNG_VELOCITY + 4],
+                                  acc0[UNSPRUNG_VELOCITY:UNSPRUNG_VELOCITY + 4])
+    # a level roll axis: nothing
+    level = inclined.replace(roll_centre_height_rear=0.03)
+    acc2, _ = _evaluate(level, x)
+    acc3, _ = _evaluate(level.replace(inclined_roll_axis=0.0), x)
+    assert acc2[ROLL_RATE] == acc3[ROLL_RATE]
+
+
+def test_inclined_roll_axis_leaves_a_steady_turn_alone() -> None:
+    """In a steady turn the sprung body's yaw moment balance gives a F_f = b F_r (up to the
+    yaw moment of the tyres' longitudinal forces on unequal loads), so the term all but
+    vanishes: the steady roll is the design-axis model's within 1 %; during the turn-in the
+    front forces build first and the body rolls earlier."""
+    base = VehicleParameters(roll_centre_height_front=0.03, roll_centre_height_rear=0.15,
+                             lateral_roll_coupling=1.0)
+    time = np.arange(0.0, 8.0, 0.01)
+    steer = np.radians(40.0) * np.clip(time / 0.3, 0.0, 1.0)
+    inputs = InputSeries.build(time, steering_wheel_angle=steer, target_speed=SPEED)
+    design = simulate(base, inputs).channel("roll_angle")
+    inclined = simulate(base.replace(inclined_roll_axis=1.0), inputs).channel("roll_angle")
+    assert abs(design[-1]) > math.radians(1.0)
+    assert inclined[-1] == pytest.approx(design[-1], rel=1e-2)
+    turn_in = int(np.argmax(np.abs(design) > 0.5 * abs(design[-1])))
+    assert abs(inclined[turn_in]) > abs(design[turn_in])
+
+
+@needs_carsim
+def test_carsim_import_inclines_the_roll_axis_between_its_roll_centres() -> None:
+    extended = read_vehicle_parameters(CCLASS / "LastRun_echo.par", extended=True)
+    assert extended.parameters["inclined_roll_axis"] == 1.0
+    inputs = extended.provenance["inclined_roll_axis"]["inputs"]
+    assert inputs  # the roll centres' keywords
+    basic = read_vehicle_parameters(CCLASS / "LastRun_echo.par")
+    assert "inclined_roll_axis" not in basic.parameters

@@ -227,6 +227,13 @@ def _inertias_about_the_model_axes(r: Reduction) -> None:
               "IYY_SU + M_SU H_CG_SU^2 (about the ground under the CG)", "kg m^2")
     r.put("lateral_roll_coupling", 1.0, [], "on: IXX_SU is a CarSim body's own inertia, "
           "the CG's swing is the coupling term", "1")
+    if "roll_centre_height_front" in params and "roll_centre_height_rear" in params:
+        # CarSim's links hold each axle at its own kinematic roll centre
+        inputs = [*r.provenance["roll_centre_height_front"]["inputs"],
+                  *r.provenance["roll_centre_height_rear"]["inputs"]]
+        r.put("inclined_roll_axis", 1.0, inputs, "on: each axle's lateral force reaches the "
+              f"body at its own roll centre ({rc_f:.4g} m front, {rc_r:.4g} m rear: the roll "
+              "axis inclined between them)", "1")
 
 
 def read_vehicle_parameters(path: Path | str, *, extended: bool = False) -> CarsimVehicle:

@@ -175,7 +175,10 @@ K_LATERAL_COMPLIANCE = 75
 #: static toe-in and camber (top outward) of each axle's wheels, rad (A_TOE, A_CAMBER)
 K_STATIC_TOE = 77
 K_STATIC_CAMBER = 79
-K_TYRE = 81  # Magic Formula tyre block
+#: 1: the links' lateral forces reach the body at each axle's own roll centre (the roll axis
+#: inclined between them), 0: all at the roll axis under the CG (the paper's model)
+K_INCLINED_ROLL_AXIS = 81
+K_TYRE = 82  # Magic Formula tyre block
 N_COEFFICIENTS = K_TYRE + N_TYRE_COEFFICIENTS
 #: A table-tyre vehicle's table block (tyre_table.TyreTables.packed) follows at N_COEFFICIENTS.
 K_TYRE_TABLE = N_COEFFICIENTS

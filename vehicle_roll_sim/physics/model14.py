@@ -20,7 +20,10 @@ Model (body frame, REP 103 axes, small roll and pitch angles):
   body at the roll centres; the geometric load transfer ``Fy_axle h_rc / track`` goes to
   the tyres through the links without deflecting the springs. With ``unsprung_cg_height_<axle>``
   h_u the unsprung masses' share ``m_u a_y`` moves load at h_u instead:
-  ``((Fy_axle - m_u a_y) h_rc + m_u a_y h_u) / track``.
+  ``((Fy_axle - m_u a_y) h_rc + m_u a_y h_u) / track``. With ``inclined_roll_axis`` the
+  links' lateral forces reach the body at each axle's own roll centre (the roll axis inclined
+  between them): the roll moment ``(h_rc,r - h_rc,f) / L (a F_f - b F_r)`` joins, with
+  ``F = Fy_axle - m_u a_y`` the link force of each axle (0 in a steady turn).
 * Anti-roll bar per axle: ``M_aux = -K (phi - phi_axle) - C (phi' - phi_axle')`` with the axle
   roll angle ``(z_uL - z_uR) / track``; it, and the active roll moment of the same axle, react
   on the unsprung masses as a vertical force pair ``-+M / track``.
@@ -105,6 +108,7 @@ from vehicle_roll_sim.physics.layout import (
     K_DAMPER_TRACK,
     K_DRAG,
     K_DRIVE_FRONT,
+    K_INCLINED_ROLL_AXIS,
     K_LATERAL_COMPLIANCE,
     K_LATERAL_ROLL_COUPLING,
     K_LIFT_FRONT,
@@ -266,6 +270,7 @@ def coefficients(params: VehicleParameters) -> np.ndarray:
                                                          p.lateral_compliance_rear)
     kc[K_STATIC_TOE:K_STATIC_TOE + 2] = (p.static_toe_front, p.static_toe_rear)
     kc[K_STATIC_CAMBER:K_STATIC_CAMBER + 2] = (p.static_camber_front, p.static_camber_rear)
+    kc[K_INCLINED_ROLL_AXIS] = p.inclined_roll_axis
     if p.tyre_tables is not None:
         kc[K_TYRE_MODEL] = 1.0
         kc = np.concatenate([kc, p.tyre_tables.packed()])
@@ -713,6 +718,18 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
     acc[HEAVE_RATE] = heave_force / m_s
     roll_other = (roll_moment + m_s * 9.81 * h * math.sin(phi) + bar_f + bar_r
                   + lean_body)
+    if kc[K_INCLINED_ROLL_AXIS] > 0.5:
+        # each axle's links push the body sideways at that axle's own roll centre, not at
+        # the roll axis point under the CG: the axis rises by slope = (h_r - h_f) / L, so
+        # the front link force F_f (the tyres' less the unsprung masses' inertia) acts
+        # a slope below that point and the rear one b slope above it, a roll moment
+        # slope (a F_f - b F_r) (0 in a steady turn, where a F_f = b F_r)
+        x_f = kc[K_CORNER_X]
+        x_r = -kc[K_CORNER_X + 2]
+        link_fy_f = fy_front - (kc[K_UNSPRUNG_MASS] + kc[K_UNSPRUNG_MASS + 1]) * a_y
+        link_fy_r = fy_rear - (kc[K_UNSPRUNG_MASS + 2] + kc[K_UNSPRUNG_MASS + 3]) * a_y
+        roll_other += ((kc[K_ROLL_CENTRE_REAR] - kc[K_ROLL_CENTRE_FRONT]) / (x_f + x_r)
+                       * (x_f * link_fy_f - x_r * link_fy_r))
     if kc[K_LATERAL_ROLL_COUPLING] > 0.5:
         # the sprung CG, h above the roll axis, swings out by -h phi: m a_y - m_s h phi'' =
         # sum Fy and I phi'' = M + m_s h a_y, solved together

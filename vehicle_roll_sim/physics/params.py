@@ -267,6 +267,16 @@ class VehicleParameters:
     unsprung_cg_height_rear: float = _p(0.0, "m", "the same for the rear unsprung masses",
                                         0.0, 5.0, carsim="H_WC(2,s) (mean)",
                                         source="0: at the roll centre")
+    inclined_roll_axis: float = _p(0.0, "1", "1: each axle's links push the body sideways "
+                                   "at that axle's own roll centre (the roll axis inclined "
+                                   "from the front roll centre to the rear): the roll moment "
+                                   "(h_rc,rear - h_rc,front) / wheelbase x (a F_front - b "
+                                   "F_rear) of the axles' link forces (tyres' lateral force "
+                                   "less the unsprung masses' inertia) joins the roll "
+                                   "equation (0 in a steady turn; 14-DOF); 0: all of it at "
+                                   "the roll axis under the CG (the paper's model)", 0.0, 1.0,
+                                   carsim="roll centres (SUSP_LAT, CAMBER; SUSP_Y_AXLE_ROLL)",
+                                   source="physics option (imported CarSim vehicles set 1)")
     static_toe_front: float = _p(0.0, "rad", "static toe-in of each front wheel (turns the "
                                  "left wheel right and the right wheel left); applied only "
                                  "where the front wheel angle comes from the steering wheel "
