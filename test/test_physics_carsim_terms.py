@@ -201,3 +201,133 @@ def test_the_driven_axles_come_from_the_powertrain(run: str, share: float) -> No
         pytest.skip("no ../shared/carsim")
     par = next((CARSIM / run).glob("*_echo.par"))
     assert read_vehicle_parameters(par, extended=True).parameters["drive_front_share"] == share
+
+
+def _evaluate_at(params: VehicleParameters, x: np.ndarray, road: np.ndarray | None = None
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """The model's right-hand side (accelerations, channels) at rest in state ``x``."""
+    from vehicle_roll_sim.physics import model14
+    from vehicle_roll_sim.physics.layout import IN_ROAD_HEIGHT, N_CHANNELS, N_INPUTS, N_STATES
+
+    kc = model14.coefficients(params)
+    u_in = np.zeros(N_INPUTS)
+    if road is not None:
+        u_in[IN_ROAD_HEIGHT:IN_ROAD_HEIGHT + 4] = road
+    acc = np.zeros(N_STATES)
+    ch = np.zeros(N_CHANNELS)
+    model14.evaluate(kc, x, u_in, acc, np.zeros(4), np.zeros(4), np.zeros(4), ch)
+    return acc, ch
+
+
+def test_a_rolled_solid_axle_carries_its_loads_at_its_shifted_roll_centre() -> None:
+    """A solid axle rolled by phi_a against a level body turns about its contacts: its roll
+    centre (h_rc) and its own CG (h_u) move toward its low side by h sin(phi_a), so about
+    the roll centre the tyres' loads act (Fz_L + Fz_R) h_rc sin(phi_a) and the axle's weight
+    -m_a g (h_rc - h_u) sin(phi_a): a vertical pair of that moment over the track on the
+    wheels, more load on the low side; an independent rear has none."""
+    from vehicle_roll_sim.physics.layout import CH_NORMAL_FORCE, UNSPRUNG_VELOCITY
+
+    base = VehicleParameters().replace(unsprung_cg_height_rear=0.3, roll_centre_height_rear=0.45)
+    solid = base.replace(solid_axle_rear=1.0)
+    d = 0.05  # the left rear wheel and its road up by d, the right down: tyres at static load
+    road = np.array([0.0, 0.0, d, -d])
+    results = []
+    for params in (base, solid):
+        x = model14_state(params)
+        x[UNSPRUNG_POSITION + 2] = d
+        x[UNSPRUNG_POSITION + 3] = -d
+        results.append(_evaluate_at(params, x, road))
+    (acc_i, ch_i), (acc_s, ch_s) = results
+    sin_a = 2 * d / base.track_rear
+    loads = ch_s[CH_NORMAL_FORCE + 2] + ch_s[CH_NORMAL_FORCE + 3]
+    m_a = 2 * base.unsprung_mass_rear
+    moment = (loads * 0.45 - m_a * 9.81 * (0.45 - 0.3)) * sin_a
+    pair = moment / base.track_rear
+    for wheel, sign in ((2, 1.0), (3, -1.0)):
+        change = (acc_s[UNSPRUNG_VELOCITY + wheel] - acc_i[UNSPRUNG_VELOCITY + wheel]) \
+            * base.unsprung_mass_rear
+        assert change == pytest.approx(sign * pair, rel=1e-9)
+    assert pair > 0.0  # left up: the left wheel is pushed up, load moves to the right (low)
+
+
+def model14_state(params: VehicleParameters) -> np.ndarray:
+    from vehicle_roll_sim.physics import model14
+
+    return model14.initial_state(params, 0.0)
+
+
+def _hysteresis_vehicle(start: float = -0.2) -> tuple[VehicleParameters, float, float, float]:
+    """A vehicle whose rear-left spring is linear (its scalar rate k) with a hysteresis band
+    of half width b (N) and betas 3 mm / 5 mm; returns it, k, b and the start w_0."""
+    from vehicle_roll_sim.physics.suspension_table import (
+        Curve,
+        SpringHysteresis,
+        SuspensionTables,
+    )
+
+    k = 30_000.0
+    b = 600.0
+    spring = Curve((-0.1, 0.1), (-0.1 * k, 0.1 * k))
+    band = Curve((-0.1, 0.1), (b, b))
+    hyst = SpringHysteresis(band, 0.003, 0.005, start)
+    tables = SuspensionTables(spring=(None, None, spring, None),
+                              hysteresis=(None, None, hyst, None))
+    params = VehicleParameters().replace(spring_stiffness_rl=k).with_suspension_tables(tables)
+    return params, k, b, start
+
+
+def test_spring_hysteresis_follows_the_envelopes_exponentially() -> None:
+    """CarSim's leaf-spring hysteresis: compressing from design by q, the spring's place in
+    the band is w = 1 - (1 - w_0) exp(-q / beta_c) (extending, -1 + (1 + w) exp(-q /
+    beta_e)); the force is k q + w b - w_0 b. The kernel's step is exact for any step."""
+    from vehicle_roll_sim.physics import model14
+    from vehicle_roll_sim.physics.layout import K_SUSPENSION_TABLE
+    from vehicle_roll_sim.physics.suspension_table import (
+        hysteresis_rate,
+        hysteresis_step,
+        spring_hysteresis,
+    )
+
+    params, k, b, w0 = _hysteresis_vehicle()
+    kc = model14.coefficients(params)
+    susp = int(kc[K_SUSPENSION_TABLE])
+    assert spring_hysteresis(kc, susp, 2, k, 0.0, 0.0) == 0.0  # design: the static force
+    for dt in (1e-4, 1e-2):
+        state = 0.0
+        rate = 0.1  # m/s of compression for 0.1 s: 10 mm
+        for _ in range(round(0.1 / dt)):
+            state = hysteresis_step(kc, susp, 2, state,
+                                    hysteresis_rate(kc, susp, 2, state, rate), dt)
+        w = 1.0 - (1.0 - w0) * math.exp(-0.01 / 0.003)
+        assert w0 + state == pytest.approx(w, rel=1e-9)
+        force = spring_hysteresis(kc, susp, 2, k, 0.01, state)
+        assert force == pytest.approx(w * b - w0 * b, rel=1e-9)
+        for _ in range(round(0.05 / dt)):  # back by 5 mm
+            state = hysteresis_step(kc, susp, 2, state,
+                                    hysteresis_rate(kc, susp, 2, state, -rate), dt)
+        back = -1.0 + (1.0 + w) * math.exp(-0.005 / 0.005)
+        assert w0 + state == pytest.approx(back, rel=1e-9)
+    # the other corners have no band
+    assert hysteresis_rate(kc, susp, 3, 0.0, rate) == 0.0
+    assert spring_hysteresis(kc, susp, 3, k, 0.01, 0.0) == 0.0
+
+
+def test_spring_hysteresis_acts_on_the_body() -> None:
+    """At the design state (hysteresis state 0: the static force's place in the band) the
+    vehicle is in equilibrium; on the compression envelope the band's force, (1 - w_0) b,
+    pushes the body up like the spring's; a run with the band differs from one without."""
+    from vehicle_roll_sim.physics.layout import HEAVE_RATE, SPRING_HYSTERESIS
+
+    params, k, b, w0 = _hysteresis_vehicle()
+    x = model14_state(params)
+    acc, _ = _evaluate_at(params, x)
+    assert np.max(np.abs(acc)) < 1e-9
+    x[SPRING_HYSTERESIS + 2] = 1.0 - w0  # on the compression envelope
+    acc, _ = _evaluate_at(params, x)
+    assert acc[HEAVE_RATE] * params.sprung_mass == pytest.approx((1.0 - w0) * b, rel=1e-9)
+    without = params.with_suspension_tables(None).replace(spring_stiffness_rl=k)
+    inputs = make_scenario("roll_bump", params)
+    a = simulate(params, inputs, model="14dof")
+    c = simulate(without, inputs, model="14dof")
+    assert np.all(np.isfinite(a.roll_angle))
+    assert np.max(np.abs(a.roll_angle - c.roll_angle)) > 0.0

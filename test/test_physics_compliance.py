@@ -24,13 +24,18 @@ SPEED = 25.0  # m/s
 @pytest.fixture(scope="module")
 def vehicle() -> VehicleParameters:
     """The D-Class read from its .par (table tyres with relaxation lengths), compliance
-    off."""
+    off, and its springs' hysteresis (+-25 N) off: it makes a steady state depend on the
+    path to it, which the comparisons below of two steering histories exclude."""
     from vehicle_roll_sim.validation import prepare_run
 
     if not DCLASS_PAR.is_file():
         pytest.skip(f"{DCLASS_PAR} not here")
     params = prepare_run(DCLASS_PAR.parent, extended_physics=True).params
     assert params.tyre_tables is not None and params.tyre_tables.relaxation_y is not None
+    tables = params.suspension_tables
+    if tables is not None:
+        params = params.with_suspension_tables(
+            dataclasses.replace(tables, hysteresis=(None,) * 4))
     return params.replace(**{name: 0.0 for name in COMPLIANCE_PARAMETERS})
 
 

@@ -180,3 +180,44 @@ def test_unsupported_damper_offset_names_file_line_keyword(tmp_path: Path) -> No
     assert len(vehicle.left_out) == 1 and "suspension tables" in vehicle.left_out[0]
     basic = read_vehicle_parameters(par)
     assert vehicle.parameters["damping_fl"] == basic.parameters["damping_fl"]
+
+
+def test_vehicle_file_round_trip_with_spring_hysteresis(tmp_path: Path) -> None:
+    from vehicle_roll_sim.physics.suspension_table import SpringHysteresis
+
+    spring = Curve.from_arrays([-0.1, 0.0, 0.1], [-3000.0, 0.0, 3500.0])
+    hyst = SpringHysteresis(Curve.from_arrays([-0.1, 0.1], [500.0, 700.0]), 0.002, 0.003,
+                            -0.15)
+    tables = SuspensionTables(spring=(None, None, spring, spring),
+                              hysteresis=(None, None, hyst, hyst), source="hand")
+    values = VehicleParameters().as_dict()
+    path = write_vehicle_file(tmp_path / "vehicle.yaml", values, known=PARAMETER_NAMES,
+                              suspension_tables=tables)
+    assert load_vehicle_file(path).suspension_tables == tables
+    with pytest.raises(ParameterError, match="needs the corner's spring"):
+        SuspensionTables(hysteresis=(hyst, None, None, None))
+    with pytest.raises(ParameterError, match="beta_extension"):
+        SpringHysteresis(hyst.band, 0.002, 0.0)
+
+
+PICKUP = CARSIM / "twist_road_6kmh_pickup" / "LastRun_echo.par"
+
+
+@pytest.mark.skipif(not PICKUP.is_file(), reason="no ../shared/carsim")
+def test_importer_reads_the_pickups_leaf_spring_band() -> None:
+    """Rear FS_COMP/FS_EXT SPLINE tables at CMP_DESIGN -62.93 mm: 4885.8 / 2381.6 N (natural
+    splines), FS_STATIC 3429.49 N; at the seat (L_SPRINGS/L_TRACK, CMP_SPR_SEAT 1) the half
+    band is (C - E) / 2, the betas SPRING_COMP_BETA / SPRING_EXT_BETA 2 mm, the start
+    (F_static - midline) / half band; the front springs are COEFFICIENTs: no band."""
+    tables = read_vehicle_parameters(PICKUP, extended=True).suspension_tables
+    assert tables is not None
+    assert tables.hysteresis[0] is None and tables.hysteresis[1] is None
+    hyst = tables.hysteresis[2]
+    assert hyst is not None and tables.hysteresis[3] == hyst
+    comp, ext, static = 4885.8, 2381.6, 3429.49
+    half = 0.5 * (comp - ext)
+    # the splines sampled 8 points per row interval (FS_EXT has one from -150 to 0 mm)
+    assert hyst.band(0.0) == pytest.approx(half, rel=5e-3)
+    assert hyst.beta_compression == pytest.approx(0.002)
+    assert hyst.beta_extension == pytest.approx(0.002)
+    assert hyst.start == pytest.approx((static - 0.5 * (comp + ext)) / half, abs=0.01)

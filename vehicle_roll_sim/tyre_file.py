@@ -11,7 +11,9 @@ and the friction ratios ``mu_road / mu_ref``, optionally the lateral relaxation 
 (key ``tyre_tables``), and the suspension
 tables (key ``suspension_tables``: per corner ``spring``, ``damper``, ``jounce_stop``,
 ``rebound_stop``, ``roll_centre`` and per axle ``aux_roll``, each ``{x: [...], y: [...]}``
-at the wheel in SI units, or null for a linear element). Either key may be absent.
+at the wheel in SI units, or null for a linear element; optionally ``hysteresis`` per corner:
+``band`` ``{x, y}``, ``beta_compression``, ``beta_extension`` (m) and ``start``). Either key
+may be absent.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from typing import Any
 import yaml
 
 from vehicle_roll_sim.errors import ParameterError
-from vehicle_roll_sim.physics.suspension_table import Curve, SuspensionTables
+from vehicle_roll_sim.physics.suspension_table import Curve, SpringHysteresis, SuspensionTables
 from vehicle_roll_sim.physics.tyre_table import (
     WHEELS,
     RelaxationLength,
@@ -117,6 +119,12 @@ def suspension_to_mapping(tables: SuspensionTables) -> dict[str, Any]:
     for slot in _CORNER_SLOTS:
         out[slot] = {w: curve(c) for w, c in zip(WHEELS, getattr(tables, slot), strict=True)}
     out["aux_roll"] = {a: curve(c) for a, c in zip(AXLE_NAMES, tables.aux_roll, strict=True)}
+    if any(h is not None for h in tables.hysteresis):
+        out["hysteresis"] = {
+            w: None if h is None else {"band": curve(h.band),
+                                       "beta_compression": h.beta_compression,
+                                       "beta_extension": h.beta_extension, "start": h.start}
+            for w, h in zip(WHEELS, tables.hysteresis, strict=True)}
     return out
 
 
@@ -134,13 +142,24 @@ def suspension_from_mapping(data: Mapping[str, Any], *, source: str) -> Suspensi
                     raise ParameterError(f"{source}: {slot}.{name}: {err}") from err
             return tuple(found)
 
+        hysteresis: list[SpringHysteresis | None] = []
+        part = data.get("hysteresis") or {}
+        for name in WHEELS:
+            h = part.get(name)
+            try:
+                hysteresis.append(None if h is None else SpringHysteresis(
+                    Curve.from_arrays(h["band"]["x"], h["band"]["y"]),
+                    float(h["beta_compression"]), float(h["beta_extension"]),
+                    float(h.get("start", 0.0))))
+            except ParameterError as err:
+                raise ParameterError(f"{source}: hysteresis.{name}: {err}") from err
         return SuspensionTables(
             spring=curves("spring", WHEELS), damper=curves("damper", WHEELS),
             jounce_stop=curves("jounce_stop", WHEELS),
             rebound_stop=curves("rebound_stop", WHEELS),
             aux_roll=curves("aux_roll", AXLE_NAMES), source=str(data.get("source", "")),
             roll_centre=curves("roll_centre", WHEELS), camber=curves("camber", WHEELS),
-            toe=curves("toe", WHEELS))
+            toe=curves("toe", WHEELS), hysteresis=tuple(hysteresis))
     except (KeyError, TypeError, ValueError, AttributeError) as err:
         raise ParameterError(f"{source}: not suspension tables (spring, damper, jounce_stop, "
                              f"rebound_stop, roll_centre per wheel fl, fr, rl, rr and aux_roll "

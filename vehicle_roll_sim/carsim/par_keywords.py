@@ -52,6 +52,8 @@ _WHEEL_KEYWORDS = frozenset(
         "RRE",
         "FS_COMP",
         "FS_EXT",
+        "SPRING_COMP_BETA",
+        "SPRING_EXT_BETA",
         "CMP_SPR_SEAT",
         "CMP_DAMP",
         "FD",
@@ -116,6 +118,8 @@ VALUE_TYPES: dict[str, str] = {
     "CMP_DESIGN": "MM",
     "FZ_STATIC": "N",
     "FS_STATIC": "N",
+    "SPRING_COMP_BETA": "MM",
+    "SPRING_EXT_BETA": "MM",
 }
 FUNCTION_TYPES: dict[str, tuple[str, str]] = {
     "FS_COMP": ("MM", "N"),
@@ -159,6 +163,8 @@ VALUE_RANGES: dict[str, tuple[float, float, str]] = {
     "CMP_DESIGN": (-1.0, 1.0, "m"),
     "FZ_STATIC": (0.0, 1e7, "N"),
     "FS_STATIC": (-1e7, 1e7, "N"),
+    "SPRING_COMP_BETA": (0.0, 1.0, "m"),
+    "SPRING_EXT_BETA": (0.0, 1.0, "m"),
 }
 # Suffixes of configurable-function keywords whose value must be a number when given.
 NUMBER_SUFFIXES = ("_COEFFICIENT", "_CONSTANT", "_GAIN", "_OFFSET")

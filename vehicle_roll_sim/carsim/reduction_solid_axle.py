@@ -10,7 +10,8 @@ by that factor (0.46 on the pickup). The extended vehicle puts them where they a
   ``(L / L_TRACK)^2`` (the spring's own rate x CMP_SPR_SEAT^2, the damper's x CMP_DAMP^2).
 * The spring and damper tables go to the seat the same way: a wheel-curve point (q, F)
   becomes (q L / L_TRACK, F L_TRACK / L), so each seat force is the table's at the seat's own
-  travel. The stops stay at the wheels (their travel is given per unit wheel jounce).
+  travel (a spring's hysteresis band likewise, its betas x L / L_TRACK). The stops stay
+  at the wheels (their travel is given per unit wheel jounce).
 * ``roll_centre_height_<axle>``: ``H_WC(a)`` (mean of left and right) minus the slope of
   ``SUSP_Y_AXLE_ROLL(a)`` at 0 (m per rad, over ``ROLL_SCALE_AXLE_Y``): the axle's lateral
   movement against the body's roll relative to the axle (CarSim's sign, measured in the
@@ -50,6 +51,7 @@ def solid_axle_seats(r: Reduction, tables: SuspensionTables | None) -> Suspensio
         "spring": list(tables.spring) if tables is not None else [None] * 4,
         "damper": list(tables.damper) if tables is not None else [None] * 4,
     }
+    seat_ratio: list[float | None] = [None] * 4
     for axle_name, axle in AXLES:
         if params.get(f"solid_axle_{axle_name}", 0.0) < 0.5 or axle not in r.tracks:
             continue
@@ -75,10 +77,20 @@ def solid_axle_seats(r: Reduction, tables: SuspensionTables | None) -> Suspensio
                           f"/ {ratio**2:.4g}", before.get("si_unit", ""))
                 i = ("fl", "fr", "rl", "rr").index(corner)
                 slots[slot][i] = _to_seat(slots[slot][i], ratio)
+                if slot == "spring":
+                    seat_ratio[i] = ratio
     if tables is None:
         return None
+    hysteresis = list(tables.hysteresis)
+    for i, (hyst, seat) in enumerate(zip(tables.hysteresis, seat_ratio, strict=True)):
+        band = None if hyst is None or seat is None else _to_seat(hyst.band, seat)
+        if hyst is not None and seat is not None and band is not None:
+            # the band moves with its spring: its x and betas by the seat's travel ratio
+            hysteresis[i] = dataclasses.replace(
+                hyst, band=band, beta_compression=hyst.beta_compression * seat,
+                beta_extension=hyst.beta_extension * seat)
     return dataclasses.replace(tables, spring=tuple(slots["spring"]),
-                               damper=tuple(slots["damper"]))
+                               damper=tuple(slots["damper"]), hysteresis=tuple(hysteresis))
 
 
 #: the axle-roll window of the SUSP_Y_AXLE_ROLL slope at 0

@@ -13,9 +13,11 @@ import") states each rule:
   values, other methods are linear; every curve extrapolates its end segments.
   ``LOOP``/``STEP`` methods and CARPET forms raise ``CarsimError`` (file, line, keyword).
 * Springs: the midline of ``FS_COMP`` and ``FS_EXT`` (the compression and extension
-  envelopes; CarSim's static spring force lies on it, the hysteresis between them is not
-  modelled) against spring compression ``CMP_DESIGN + r_s jounce`` (``r_s``: the spring's
-  motion ratio, as the default import's), at the wheel ``r_s (FS(c) - FS(CMP_DESIGN))``.
+  envelopes) against spring compression ``CMP_DESIGN + r_s jounce`` (``r_s``: the spring's
+  motion ratio, as the default import's), at the wheel ``r_s (FS(c) - FS(CMP_DESIGN))``;
+  with both envelopes as tables and ``SPRING_COMP_BETA``/``SPRING_EXT_BETA``, the band
+  between them as the spring's hysteresis (half width x r_s at the wheel, the betas over
+  r_s), starting where ``FS_STATIC`` lies in the band at ``CMP_DESIGN``.
 * Dampers: ``FD`` against compression speed ``r_d x jounce rate``, at the wheel ``r_d FD``
   (``r_d``: CMP_DAMP's slope, else the spring's); a non-zero ``FD_OFFSET`` is refused.
 * Stops: ``F_JNC_STOP`` against the jounce stop's travel ``CMP_JSTOP(jounce)`` (its slope
@@ -50,7 +52,12 @@ from vehicle_roll_sim.carsim.reduction_quantities import (
 from vehicle_roll_sim.carsim.reduction_suspension import _motion_ratio
 from vehicle_roll_sim.carsim.units import ANGLE, LENGTH, SPEED, Dimension
 from vehicle_roll_sim.errors import CarsimError, ParameterError
-from vehicle_roll_sim.physics.suspension_table import Curve, SuspensionTables, design_slope
+from vehicle_roll_sim.physics.suspension_table import (
+    Curve,
+    SpringHysteresis,
+    SuspensionTables,
+    design_slope,
+)
 
 SPLINE_SUBDIVISIONS = 8  # points per row interval sampled from a SPLINE table
 
@@ -170,7 +177,48 @@ def _ratio(r: Reduction, family: str, index: tuple[int, int]) -> tuple[float, fl
     return quantity.value, offset
 
 
-def _spring(r: Reduction, axle: int, side: int) -> tuple[Curve, str] | None:
+def _hysteresis(r: Reduction, index: tuple[int, int], envelopes: list[_Function],
+                points: np.ndarray, c0: float, ratio: float, preload: float,
+                static: float | None) -> tuple[SpringHysteresis | None, str]:
+    """The band between FS_COMP and FS_EXT with SPRING_COMP_BETA / SPRING_EXT_BETA at the
+    wheel (half width x r_s against jounce, betas / r_s), its start from FS_STATIC; None
+    (and why) where either envelope or beta is absent, a beta is not > 0, or the envelopes
+    cross."""
+    families = [fn.family for fn in envelopes]
+    if families != ["FS_COMP", "FS_EXT"]:
+        return None, "no hysteresis: FS_COMP and FS_EXT both needed"
+    betas = []
+    for keyword in ("SPRING_COMP_BETA", "SPRING_EXT_BETA"):
+        entry = r.par.get(keyword, *index)
+        if entry is None or entry.value is None:
+            return None, f"no hysteresis: no {keyword}{_kw(index)}"
+        beta = r.reducer.scalar(keyword, index, LENGTH).value
+        if not beta > 0.0:
+            return None, f"no hysteresis: {keyword}{_kw(index)} {beta:g} is not > 0"
+        betas.append(beta / ratio)
+    compression, extension = envelopes
+
+    def half(c: np.ndarray) -> np.ndarray:
+        return 0.5 * (compression(c) - extension(c))
+
+    delta = np.unique(np.append((points - c0) / ratio, 0.0))
+    band = ratio * half(c0 + ratio * delta)
+    if np.any(band < 0.0):
+        return None, "no hysteresis: FS_EXT above FS_COMP somewhere"
+    at_design = float(half(np.array([c0]))[0])
+    start = 0.0
+    if static is not None and at_design > 0.0:
+        start = float(np.clip((static - preload) / at_design, -1.0, 1.0))
+    hyst = SpringHysteresis(Curve.from_arrays(delta, band), betas[0], betas[1], start)
+    return hyst, (f"hysteresis between FS_COMP and FS_EXT (half band at design "
+                  f"{at_design:.6g} N, at the wheel x r_s), SPRING_COMP_BETA / "
+                  f"SPRING_EXT_BETA {betas[0] * ratio * 1000:.4g} / "
+                  f"{betas[1] * ratio * 1000:.4g} mm over r_s, starting at "
+                  f"w = (FS_STATIC - midline) / half band = {start:.4g}")
+
+
+def _spring(r: Reduction, axle: int,
+            side: int) -> tuple[Curve, str, SpringHysteresis | None] | None:
     index = (axle, side)
     envelopes = []
     for family in ("FS_COMP", "FS_EXT"):
@@ -185,11 +233,17 @@ def _spring(r: Reduction, axle: int, side: int) -> tuple[Curve, str] | None:
     def midline(c: np.ndarray) -> np.ndarray:
         return np.mean([fn(c) for fn in envelopes], axis=0)
 
+    static: float | None = None
+    try:
+        static = r.reducer.scalar("FS_STATIC", index, FORCE, calc=True).value
+    except Missing:
+        static = None
     design = r.par.calc("CMP_DESIGN", axle, side)
     if design is not None and design.value is not None:
         c0 = r.reducer.scalar("CMP_DESIGN", index, LENGTH, calc=True).value
     else:
-        static = r.reducer.scalar("FS_STATIC", index, FORCE, calc=True).value
+        if static is None:
+            raise Missing(f"FS_STATIC{_kw(index)}")
         c0 = float(np.interp(static, midline(points), points))
     ratio, _, ratio_rule = _motion_ratio(r, "CMP_SPR_SEAT", "L_SPRINGS", axle, side)
     if not ratio > 0.0:
@@ -205,7 +259,8 @@ def _spring(r: Reduction, axle: int, side: int) -> tuple[Curve, str] | None:
     rule = (f"midline of {families}({axle},{side}) at spring compression CMP_DESIGN "
             f"{c0 * 1000:.4g} mm + r_s jounce, at the wheel r_s (FS - FS(CMP_DESIGN) = "
             f"{preload:.6g} N), r_s = {ratio:.4g} [{ratio_rule}]")
-    return _curve(r, envelopes[0], delta, force, "spring"), rule
+    hyst, hyst_rule = _hysteresis(r, index, envelopes, points, c0, ratio, preload, static)
+    return _curve(r, envelopes[0], delta, force, "spring"), f"{rule}; {hyst_rule}", hyst
 
 
 def _damper(r: Reduction, axle: int, side: int) -> tuple[Curve, str] | None:
@@ -345,7 +400,9 @@ def suspension_tables(r: Reduction) -> SuspensionTables | None:
     roll_centre: list[Curve | None] = []
     camber: list[Curve | None] = []
     toe: list[Curve | None] = []
+    hysteresis: list[SpringHysteresis | None] = []
     for corner, (axle, side) in CORNERS:
+        hysteresis.append(None)
         for rule_fn, out, name, unit in ((_spring, springs, "spring_stiffness", "N/m"),
                                          (_damper, dampers, "damping", "N s/m")):
             try:
@@ -353,6 +410,8 @@ def suspension_tables(r: Reduction) -> SuspensionTables | None:
             except Missing:
                 found = None
             out.append(None if found is None else found[0])
+            if found is not None and rule_fn is _spring:
+                hysteresis[-1] = found[2]  # type: ignore[misc]
             if found is not None:
                 key = f"{name}_{corner}"
                 previous = r.provenance.get(key, {})
@@ -391,7 +450,7 @@ def suspension_tables(r: Reduction) -> SuspensionTables | None:
         tables = SuspensionTables(tuple(springs), tuple(dampers), tuple(jounce),
                                   tuple(rebound), tuple(aux), source=str(r.par.path),
                                   roll_centre=tuple(roll_centre), camber=tuple(camber),
-                                  toe=tuple(toe))
+                                  toe=tuple(toe), hysteresis=tuple(hysteresis))
     except ParameterError as err:
         raise CarsimError(f"{r.par.path}: suspension tables: {err}") from err
     return None if tables.empty else tables

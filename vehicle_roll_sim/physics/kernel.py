@@ -28,6 +28,7 @@ from vehicle_roll_sim.physics.layout import (
     IN_TARGET_SPEED,
     K_CORNER_X,
     K_CORNER_Y,
+    K_SUSPENSION_TABLE,
     K_TYRE_MODEL,
     K_TYRE_TABLE,
     K_WHEEL_INERTIA,
@@ -45,6 +46,7 @@ from vehicle_roll_sim.physics.layout import (
     ROLL_ANGLE,
     ROLL_LIMIT,
     ROLL_RATE,
+    SPRING_HYSTERESIS,
     UNSPRUNG_POSITION,
     UNSPRUNG_VELOCITY,
     V_LOW,
@@ -53,6 +55,7 @@ from vehicle_roll_sim.physics.layout import (
     Y_POSITION,
     YAW_RATE,
 )
+from vehicle_roll_sim.physics.suspension_table import hysteresis_step
 from vehicle_roll_sim.physics.tyre_table import TABLE_RELAXATION_OFFSET
 
 MODEL_14DOF = 14
@@ -120,7 +123,9 @@ def advance(model: int, kc: np.ndarray, x: np.ndarray, inputs: np.ndarray, dt: f
     status[0] = OK
     status[1] = k_start
     relaxation = np.zeros(4, dtype=np.bool_)  # the wheels whose slip angle lags
+    susp = 0  # the suspension tables' block (0: none; the springs' hysteresis is there)
     if model == MODEL_14DOF:
+        susp = int(kc[K_SUSPENSION_TABLE])
         radius = kc[K_WHEEL_RADIUS]
         inertia = kc[K_WHEEL_INERTIA]
         if kc[K_TYRE_MODEL] > 0.5:
@@ -230,6 +235,10 @@ def advance(model: int, kc: np.ndarray, x: np.ndarray, inputs: np.ndarray, dt: f
                     x[LAGGED_SLIP_ANGLE + i] = alpha - gap * math.exp(-rate * dt)
                 else:
                     x[LAGGED_SLIP_ANGLE + i] = alpha
+                if susp > 0:
+                    # the spring's place in its hysteresis band, exactly over the step
+                    x[SPRING_HYSTERESIS + i] = hysteresis_step(
+                        kc, susp, i, x[SPRING_HYSTERESIS + i], acc[SPRING_HYSTERESIS + i], dt)
         u = x[LONGITUDINAL_SPEED]
         v = x[LATERAL_SPEED]
         psi = x[HEADING]

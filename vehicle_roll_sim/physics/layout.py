@@ -29,7 +29,9 @@ UNSPRUNG_VELOCITY = 16  # 16..19 m/s
 WHEEL_SPEED = 20  # 20..23 rad/s
 LAGGED_SLIP_ANGLE = 24  # 24..27 rad, the slip angle the tyre sees (relaxation length; without
 #: one it follows the geometric slip angle at once)
-N_STATES = 28
+SPRING_HYSTERESIS = 28  # 28..31, FL FR RL RR: the spring's place in its hysteresis band
+#: (suspension_table.SpringHysteresis) less its place at design; 0 without a band
+N_STATES = 32
 
 STATE_NAMES: tuple[str, ...] = (
     "x_position", "y_position", "heading", "longitudinal_speed", "lateral_speed", "yaw_rate",
@@ -38,7 +40,8 @@ STATE_NAMES: tuple[str, ...] = (
     "unsprung_position_rr", "unsprung_velocity_fl", "unsprung_velocity_fr",
     "unsprung_velocity_rl", "unsprung_velocity_rr", "wheel_speed_fl", "wheel_speed_fr",
     "wheel_speed_rl", "wheel_speed_rr", "lagged_slip_angle_fl", "lagged_slip_angle_fr",
-    "lagged_slip_angle_rl", "lagged_slip_angle_rr",
+    "lagged_slip_angle_rl", "lagged_slip_angle_rr", "spring_hysteresis_fl",
+    "spring_hysteresis_fr", "spring_hysteresis_rl", "spring_hysteresis_rr",
 )
 
 # --- input row layout (one row per integration step) ---------------------------------------

@@ -3,7 +3,7 @@
 Degrees of freedom: longitudinal, lateral and yaw motion of the vehicle; heave, roll and
 pitch of the sprung mass; the vertical motion of the four unsprung masses; the spin of the
 four wheels. Planar position and heading are integrated too (for path checks), which gives
-the 28 states named below.
+the 32 states named in ``layout.py`` (with the springs' hysteresis states).
 
 Model (body frame, REP 103 axes, small roll and pitch angles):
 
@@ -24,6 +24,13 @@ Model (body frame, REP 103 axes, small roll and pitch angles):
 * Anti-roll bar per axle: ``M_aux = -K (phi - phi_axle) - C (phi' - phi_axle')`` with the axle
   roll angle ``(z_uL - z_uR) / track``; it, and the active roll moment of the same axle, react
   on the unsprung masses as a vertical force pair ``-+M / track``.
+* A solid axle (``solid_axle_<axle>``) rolled against the road by ``phi_a`` (``sin phi_a =
+  (z_uL - z_uR) / track``) turns about its contacts: its roll centre and CG move toward its
+  low side by ``h_rc sin phi_a`` and ``h_u sin phi_a``, so the link pair on its wheels also
+  carries ``((Fz_L + Fz_R) h_rc - m_a g (h_rc - h_u)) sin phi_a / track``.
+* Spring hysteresis (suspension tables with a band): each spring's force is its midline
+  curve plus ``w b(delta)``, ``w`` its place in the band (a state), which moves toward +1
+  compressing and -1 extending exponentially with the deflection (``suspension_table.py``).
 * Pitch about the ground: ``I_yy theta'' = -sum x_i F_s,i - m_s h_cg a_x + m_s g h_cg
   sin(theta)`` (no anti-dive or anti-squat geometry).
 * Tyre vertical: ``Fz = max(0, Fz_static + k_t (z_road - z_u))`` (lift-off allowed).
@@ -153,6 +160,7 @@ from vehicle_roll_sim.physics.layout import (
     PITCH_RATE,
     ROLL_ANGLE,
     ROLL_RATE,
+    SPRING_HYSTERESIS,
     UNSPRUNG_POSITION,
     UNSPRUNG_VELOCITY,
     V_LOW,
@@ -169,9 +177,11 @@ from vehicle_roll_sim.physics.suspension_table import (
     aux_roll,
     corner_force,
     damper_force,
+    hysteresis_rate,
     kinematic_curve,
     roll_centre_migration,
     spring_force,
+    spring_hysteresis,
     stop_force,
 )
 from vehicle_roll_sim.physics.tyre import N_TYRE_COEFFICIENTS, tyre_coefficients, tyre_forces
@@ -588,6 +598,22 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         mu_r = (kc[K_UNSPRUNG_MASS + 2] + kc[K_UNSPRUNG_MASS + 3]) * a_y * through_r
         link_f += mu_f * (kc[K_UNSPRUNG_CG_HEIGHT] - kc[K_ROLL_CENTRE_FRONT]) / t_f
         link_r += mu_r * (kc[K_UNSPRUNG_CG_HEIGHT + 1] - kc[K_ROLL_CENTRE_REAR]) / t_r
+    # a solid axle rolled against the road (sin phi_a = (z_uL - z_uR) / track) turns about
+    # its contacts: its roll centre moves h_rc sin(phi_a) and its own CG h_u sin(phi_a)
+    # toward its low side, so about the roll centre the tyres' loads act a moment
+    # (Fz_L + Fz_R) h_rc sin(phi_a) and the axle's weight -m_a g (h_rc - h_u) sin(phi_a)
+    for axle in range(2):
+        if kc[K_SOLID_FRONT + axle] > 0.5:
+            first = 2 * axle
+            h_rc = kc[K_ROLL_CENTRE_FRONT + axle]
+            tilt = (((ch[CH_NORMAL_FORCE + first] + ch[CH_NORMAL_FORCE + first + 1]) * h_rc
+                     - (kc[K_UNSPRUNG_MASS + first] + kc[K_UNSPRUNG_MASS + first + 1]) * 9.81
+                     * (h_rc - kc[K_UNSPRUNG_CG_HEIGHT + axle]))
+                    * (phi_axle_f if axle == 0 else phi_axle_r) / kc[K_TRACK_FRONT + axle])
+            if axle == 0:
+                link_f += tilt
+            else:
+                link_r += tilt
     # a solid axle with its springs and dampers at their seats: each seat's force, at its
     # lateral position y between the rigid axle and the body (spring at +-s/2, damper at
     # +-d/2; a spacing of 0 puts it at the wheel)
@@ -615,6 +641,13 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
                            - (zd + y_d * phid - x_a * thetad))
             fs = spring_force(kc, susp, first + side, kc[K_SPRING + first + side],
                               spring_deflection)
+            # the spring's hysteresis band at its seat (0 without one)
+            band = SPRING_HYSTERESIS + first + side
+            fs += spring_hysteresis(kc, susp, first + side, kc[K_SPRING + first + side],
+                                    spring_deflection, x[band])
+            spring_rate = (0.5 * (v_l + v_r) + y_s * (v_l - v_r) / track
+                           - (zd + y_s * phid - x_a * thetad))
+            acc[band] = hysteresis_rate(kc, susp, first + side, x[band], spring_rate)
             fd = damper_force(kc, susp, first + side, kc[K_DAMPER + first + side], damper_rate)
             if first + side == 0:
                 seat_spring_0, seat_damper_0 = fs, fd
@@ -660,6 +693,11 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
             if susp > 0:
                 f_s = corner_force(kc, susp, i, kc[K_SPRING + i], kc[K_DAMPER + i], deflection,
                                    deflection_rate)
+                f_s += spring_hysteresis(kc, susp, i, kc[K_SPRING + i], deflection,
+                                         x[SPRING_HYSTERESIS + i])
+                acc[SPRING_HYSTERESIS + i] = hysteresis_rate(kc, susp, i,
+                                                             x[SPRING_HYSTERESIS + i],
+                                                             deflection_rate)
             else:
                 f_s = kc[K_SPRING + i] * deflection + kc[K_DAMPER + i] * deflection_rate
             heave_force += f_s

@@ -27,6 +27,15 @@ Rules:
   by ``Fy`` times the contact's outward motion per jounce (the jacking force), which at
   design is ``2 h_rc / track`` (the axle's roll-centre height ``h_rc``) and moves with the
   corner's jounce by this curve.
+* Spring hysteresis (CarSim's ``FS_COMP``/``FS_EXT`` envelopes with ``SPRING_COMP_BETA``/
+  ``SPRING_EXT_BETA``, :class:`SpringHysteresis`): the spring force is the midline curve
+  plus ``w`` times the band's half width ``b(delta)``, ``w`` in [-1, 1] the spring's place in
+  the band (+1 the compression envelope, -1 the extension envelope). Compressing, ``w``
+  approaches +1 exponentially with the deflection, ``dw = (1 - w) d(delta) / beta_c``;
+  extending, -1, ``dw = (1 + w) d(delta) / beta_e`` (CarSim's reference hysteretic
+  compression: a third of the travel from one envelope to the other, e^-3 = 5 %). The state
+  is ``w - w_0`` (``w_0``: the static force's place in the band at design), so the zero
+  state stays the equilibrium; the band is scaled with the spring's scalar.
 * Stops are absolute forces (not scaled): the jounce stop acts only beyond its gap (the
   largest deflection with no force, :func:`stop_gap`), pushing the body up (> 0); the
   rebound stop only below its gap, pulling it down (< 0).
@@ -60,7 +69,12 @@ SUSP_REBOUND_GAP = 22  # 4, m
 SUSP_ROLL_CENTRE = 26  # 4: the roll-centre migration curves
 SUSP_CAMBER = 30  # 4: camber (top outward, rad) against jounce
 SUSP_TOE = 34  # 4: toe-in (rad) against jounce
-SUSP_HEADER = 38
+SUSP_BAND = 38  # 4: the spring's hysteresis half band (normalised as the spring)
+SUSP_BETA_COMPRESSION = 42  # 4, m of deflection
+SUSP_BETA_EXTENSION = 46  # 4, m
+SUSP_BAND_START = 50  # 4: w at design (the static force's place in the band)
+SUSP_BAND_DESIGN = 54  # 4: the half band at design, normalised
+SUSP_HEADER = 58
 
 
 @dataclass(frozen=True)
@@ -153,6 +167,35 @@ def stop_gap(curve: Curve, *, jounce: bool) -> float:
     return float(gap if jounce else -gap)
 
 
+@dataclass(frozen=True)
+class SpringHysteresis:
+    """A spring's hysteresis band (CarSim's FS_COMP over FS_EXT) at one corner.
+
+    ``band``: half the band's width (N, >= 0) against deflection (m), on the spring curve's
+    axis (at the wheel, or at a solid axle's seat); ``beta_compression`` /
+    ``beta_extension``: the deflection (m, > 0) over which the force moves 1 - 1/e of its way
+    to the compression / extension envelope; ``start``: the spring's place in the band at
+    design, ``(F_static - midline) / band`` in [-1, 1].
+    """
+
+    band: Curve
+    beta_compression: float
+    beta_extension: float
+    start: float = 0.0
+
+    def __post_init__(self) -> None:
+        if any(v < 0.0 for v in self.band.y):
+            raise ParameterError("spring hysteresis: the band (compression envelope less "
+                                 "extension envelope) must be >= 0 everywhere")
+        for name in ("beta_compression", "beta_extension"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ParameterError(f"spring hysteresis: {name} must be > 0, got {value:g}")
+        if not -1.0 <= self.start <= 1.0:
+            raise ParameterError(f"spring hysteresis: start must lie in [-1, 1], got "
+                                 f"{self.start:g}")
+
+
 def _optional4(values: Sequence[Curve | None] | None, name: str) -> tuple[Curve | None, ...]:
     if values is None:
         return (None,) * 4
@@ -185,11 +228,17 @@ class SuspensionTables:
     #: 0, per corner (absolute; None: the scalar slope camber/toe_jounce_<axle>)
     camber: tuple[Curve | None, ...] = (None,) * 4
     toe: tuple[Curve | None, ...] = (None,) * 4
+    #: the springs' hysteresis (None: the midline alone); needs the corner's spring curve
+    hysteresis: tuple[SpringHysteresis | None, ...] = (None,) * 4
 
     def __post_init__(self) -> None:
         for name in ("spring", "damper", "jounce_stop", "rebound_stop", "roll_centre",
-                     "camber", "toe"):
+                     "camber", "toe", "hysteresis"):
             object.__setattr__(self, name, _optional4(getattr(self, name), name))
+        for i, hyst in enumerate(self.hysteresis):
+            if hyst is not None and self.spring[i] is None:
+                raise ParameterError(f"suspension table hysteresis[{i}]: needs the corner's "
+                                     "spring curve")
         if len(self.aux_roll) != 2:
             raise ParameterError("suspension tables: aux_roll needs one entry per axle "
                                  "(front, rear; None: linear)")
@@ -245,6 +294,19 @@ class SuspensionTables:
                 header[slot + i] = offset
                 parts.append(block)
                 offset += len(block)
+        for i, hyst in enumerate(self.hysteresis):
+            spring = self.spring[i]
+            if hyst is None or spring is None:
+                continue
+            slope = design_slope(spring)
+            block = hyst.band.packed(slope)
+            header[SUSP_BAND + i] = offset
+            header[SUSP_BETA_COMPRESSION + i] = hyst.beta_compression
+            header[SUSP_BETA_EXTENSION + i] = hyst.beta_extension
+            header[SUSP_BAND_START + i] = hyst.start
+            header[SUSP_BAND_DESIGN + i] = hyst.band(0.0) / slope
+            parts.append(block)
+            offset += len(block)
         for i in range(4):
             jounce, rebound = self.jounce_stop[i], self.rebound_stop[i]
             header[SUSP_JOUNCE_GAP + i] = (math.inf if jounce is None
@@ -316,6 +378,48 @@ def spring_force(tb: np.ndarray, start: int, corner: int, stiffness: float,
     if o > 0:
         return stiffness * _curve_value(tb, start + o, deflection)
     return stiffness * deflection
+
+
+@nb.njit(cache=True, inline="always")
+def spring_hysteresis(tb: np.ndarray, start: int, corner: int, stiffness: float,
+                      deflection: float, state: float) -> float:
+    """The hysteresis part of a corner's spring force (> 0 up on the body), scaled like the
+    spring: ``(w_0 + state) b(deflection) - w_0 b(0)``; 0 without a band."""
+    if start <= 0:
+        return 0.0
+    o = int(tb[start + SUSP_BAND + corner])
+    if o <= 0:
+        return 0.0
+    w0 = tb[start + SUSP_BAND_START + corner]
+    return stiffness * ((w0 + state) * _curve_value(tb, start + o, deflection)
+                        - w0 * tb[start + SUSP_BAND_DESIGN + corner])
+
+
+@nb.njit(cache=True, inline="always")
+def hysteresis_rate(tb: np.ndarray, start: int, corner: int, state: float,
+                    rate: float) -> float:
+    """d(state)/dt at deflection rate ``rate``: compressing, ``(1 - w) rate / beta_c``;
+    extending, ``(1 + w) rate / beta_e``; 0 without a band."""
+    if start <= 0 or int(tb[start + SUSP_BAND + corner]) <= 0:
+        return 0.0
+    w = tb[start + SUSP_BAND_START + corner] + state
+    if rate > 0.0:
+        return (1.0 - w) * rate / tb[start + SUSP_BETA_COMPRESSION + corner]
+    return (1.0 + w) * rate / tb[start + SUSP_BETA_EXTENSION + corner]
+
+
+@nb.njit(cache=True, inline="always")
+def hysteresis_step(tb: np.ndarray, start: int, corner: int, state: float, d_state: float,
+                    dt: float) -> float:
+    """The state after ``dt`` at the rate ``d_state`` of :func:`hysteresis_rate`: ``w``
+    relaxes exponentially toward the envelope it moves to, exactly over the step."""
+    if d_state == 0.0:
+        return state
+    target = (1.0 if d_state > 0.0 else -1.0) - tb[start + SUSP_BAND_START + corner]
+    gap = target - state
+    if gap * d_state <= 0.0:
+        return target
+    return target - gap * math.exp(-d_state / gap * dt)
 
 
 @nb.njit(cache=True, inline="always")
