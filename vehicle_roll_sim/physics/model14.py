@@ -177,9 +177,10 @@ from vehicle_roll_sim.physics.suspension_table import (
 from vehicle_roll_sim.physics.tyre import N_TYRE_COEFFICIENTS, tyre_coefficients, tyre_forces
 from vehicle_roll_sim.physics.tyre_table import (
     lag_rate,
-    table_aligning_moment,
-    table_cornering_stiffness,
-    table_tyre_forces,
+    table_aligning_moment_at,
+    table_cornering_stiffness_at,
+    table_load_weights,
+    table_tyre_forces_at,
 )
 
 
@@ -466,14 +467,23 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
             else:
                 tyre_alpha = lagged
             c_alpha = -1.0  # looked up when needed
+            # the load's place among the carpet's load columns, found once for the forces,
+            # the aligning moment and the cornering stiffness (a lifted wheel has none)
+            loaded = fz > 0.0
+            weights = table_load_weights(kc, K_TYRE_TABLE, i, fz if loaded else 1.0)
             if kc[K_CAMBER_THRUST] != 0.0 and gamma != 0.0:
                 # camber thrust within the tyre's friction: the inclination acts as the slip
                 # angle that gives its thrust at small slip, added to the slip
-                c_alpha = table_cornering_stiffness(kc, K_TYRE_TABLE, i, fz)
+                c_alpha = (table_cornering_stiffness_at(kc, K_TYRE_TABLE, i, weights)
+                           if loaded else 0.0)
                 if c_alpha > 0.0:
                     tyre_alpha -= kc[K_CAMBER_THRUST] * fz * gamma / c_alpha
-            fx, fy, slope = table_tyre_forces(kc, K_TYRE_TABLE, i, fz, kappa, tyre_alpha)
-            mz = table_aligning_moment(kc, K_TYRE_TABLE, i, fz, tyre_alpha)
+            if loaded:
+                fx, fy, slope = table_tyre_forces_at(kc, K_TYRE_TABLE, i, fz, weights, kappa,
+                                                     tyre_alpha)
+                mz = table_aligning_moment_at(kc, K_TYRE_TABLE, i, fz, weights, tyre_alpha)
+            else:
+                fx = fy = slope = mz = 0.0
             yaw_moment += mz
             if rate >= 0.0:
                 # the lag follows the kinematic slip plus the compliance's: the force of the
@@ -495,7 +505,8 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
                     sd = math.sin(delta + steer)
                 if (ci_fy != 0.0 and kc[K_CAMBER_THRUST] != 0.0) or c_lat != 0.0:
                     if c_alpha < 0.0:
-                        c_alpha = table_cornering_stiffness(kc, K_TYRE_TABLE, i, fz)
+                        c_alpha = (table_cornering_stiffness_at(kc, K_TYRE_TABLE, i, weights)
+                                   if loaded else 0.0)
                     if c_alpha > 0.0:
                         if ci_fy != 0.0:
                             target -= kc[K_CAMBER_THRUST] * fz * ci_fy * fy / c_alpha

@@ -62,7 +62,11 @@ TABLE_FRICTION_RATIO_Y = 8  # 4
 TABLE_FRICTION_RATIO_X = 12  # 4
 TABLE_RELAXATION_OFFSET = 16  # 4: the wheel's relaxation block (0: none, slips act instantly)
 TABLE_ALIGNING_OFFSET = 20  # 4: the wheel's aligning-moment carpet (0: none)
-TABLE_HEADER = 24
+#: 4: 1 where the wheel's longitudinal and aligning carpets list exactly the loads of its
+#: lateral carpet (CarSim's carpets usually do): the lateral carpet's load columns and
+#: weights then serve all three, found once per step instead of three times
+TABLE_SHARED_LOADS = 24
+TABLE_HEADER = 28
 
 #: A wheel's relaxation block: combine (0 multiply, 1 add), offset (m), the shortest time
 #: constant (s; 0: none), the load curve's place in the block, then the slip curve and the
@@ -252,6 +256,10 @@ class TyreTables:
                 header[TABLE_RELAXATION_OFFSET + i] = offset
                 parts.append(block)
                 offset += len(block)
+            loads = self.lateral[i].load
+            if self.longitudinal[i].load == loads and (
+                    self.aligning is None or self.aligning[i].load == loads):
+                header[TABLE_SHARED_LOADS + i] = 1.0
         header[TABLE_FRICTION_RATIO_Y:TABLE_FRICTION_RATIO_Y + 4] = self.friction_ratio_y
         header[TABLE_FRICTION_RATIO_X:TABLE_FRICTION_RATIO_X + 4] = self.friction_ratio_x
         return np.concatenate([header, *parts])
@@ -370,21 +378,51 @@ def _carpet_stiffness(tb: np.ndarray, o: int, fz: float) -> float:
 
 
 @nb.njit(cache=True, inline="always")
+def table_load_weights(tb: np.ndarray, start: int, wheel: int,
+                       fz: float) -> tuple[int, int, float, float]:
+    """The columns and weights (:func:`_load_weights`) of a load > 0 in a wheel's lateral
+    carpet: the ``weights`` of the ``table_*_at`` functions, found once per wheel and step."""
+    return _load_weights(tb, start + int(tb[start + TABLE_LATERAL_OFFSET + wheel]), fz)
+
+
+@nb.njit(cache=True, inline="always")
+def _shared_weights(tb: np.ndarray, start: int, wheel: int, o: int, fz: float,
+                    weights: tuple[int, int, float, float]) -> tuple[int, int, float, float]:
+    """The load columns and weights of the wheel's carpet at ``tb[o]``: the lateral
+    carpet's ``weights`` where the wheel's carpets share its loads (the same loads give
+    the same columns and weights, bit for bit), else looked up in its own loads."""
+    if tb[start + TABLE_SHARED_LOADS + wheel] != 0.0:
+        return weights
+    return _load_weights(tb, o, fz)
+
+
+@nb.njit(cache=True, inline="always")
 def table_tyre_forces(tb: np.ndarray, start: int, wheel: int, fz: float, slip_ratio: float,
                       slip_angle: float) -> tuple[float, float, float]:
     """(Fx, Fy, Fx / slip_ratio secant) of one wheel's table tyre, as ``tyre.tyre_forces``.
 
-    ``tb[start:]`` is the table block (:meth:`TyreTables.packed`). Each carpet's load
-    columns are found once per call and reused for its peak, stiffness and force.
+    ``tb[start:]`` is the table block (:meth:`TyreTables.packed`).
     """
     if fz <= 0.0:
         return 0.0, 0.0, 0.0
+    return table_tyre_forces_at(tb, start, wheel, fz, table_load_weights(tb, start, wheel, fz),
+                                slip_ratio, slip_angle)
+
+
+@nb.njit(cache=True, inline="always")
+def table_tyre_forces_at(tb: np.ndarray, start: int, wheel: int, fz: float,
+                         weights: tuple[int, int, float, float], slip_ratio: float,
+                         slip_angle: float) -> tuple[float, float, float]:
+    """:func:`table_tyre_forces` at a load ``fz`` > 0 with its lateral ``weights``
+    (:func:`table_load_weights`). Each carpet's load columns are found once and reused
+    for its peak, stiffness and force.
+    """
     o_y = start + int(tb[start + TABLE_LATERAL_OFFSET + wheel])
     o_x = start + int(tb[start + TABLE_LONGITUDINAL_OFFSET + wheel])
     r_y = tb[start + TABLE_FRICTION_RATIO_Y + wheel]
     r_x = tb[start + TABLE_FRICTION_RATIO_X + wheel]
-    jy0, jy1, wy0, wy1 = _load_weights(tb, o_y, fz)
-    jx0, jx1, wx0, wx1 = _load_weights(tb, o_x, fz)
+    jy0, jy1, wy0, wy1 = weights
+    jx0, jx1, wx0, wx1 = _shared_weights(tb, start, wheel, o_x, fz, weights)
     alpha_peak = r_y * _peak_slip_at(tb, o_y, jy0, jy1, wy1)
     kappa_peak = r_x * _peak_slip_at(tb, o_x, jx0, jx1, wx1)
     s_x = slip_ratio / kappa_peak
@@ -429,11 +467,24 @@ def table_aligning_moment(tb: np.ndarray, start: int, wheel: int, fz: float,
     """A wheel's aligning moment about +z, N m (0 without its carpet): the carpet's Mz,
     scaled for the road's friction like Fy, acting against the slip (a force behind the
     contact centre turns the wheel toward its direction of travel)."""
-    o = int(tb[start + TABLE_ALIGNING_OFFSET + wheel])
-    if o == 0 or fz <= 0.0:
+    if fz <= 0.0:
         return 0.0
+    return table_aligning_moment_at(tb, start, wheel, fz,
+                                    table_load_weights(tb, start, wheel, fz), slip_angle)
+
+
+@nb.njit(cache=True, inline="always")
+def table_aligning_moment_at(tb: np.ndarray, start: int, wheel: int, fz: float,
+                             weights: tuple[int, int, float, float],
+                             slip_angle: float) -> float:
+    """:func:`table_aligning_moment` at a load ``fz`` > 0 with its lateral ``weights``."""
+    o = int(tb[start + TABLE_ALIGNING_OFFSET + wheel])
+    if o == 0:
+        return 0.0
+    o += start
+    j0, j1, w0, w1 = _shared_weights(tb, start, wheel, o, fz, weights)
     r_y = tb[start + TABLE_FRICTION_RATIO_Y + wheel]
-    return -r_y * _carpet_force(tb, start + o, fz, slip_angle / r_y)
+    return -r_y * _carpet_force_at(tb, o, j0, j1, w0, w1, slip_angle / r_y)
 
 
 @nb.njit(cache=True, inline="always")
@@ -444,6 +495,17 @@ def table_cornering_stiffness(tb: np.ndarray, start: int, wheel: int, fz: float)
         return 0.0
     o = start + int(tb[start + TABLE_LATERAL_OFFSET + wheel])
     return _carpet_stiffness(tb, o, fz)
+
+
+@nb.njit(cache=True, inline="always")
+def table_cornering_stiffness_at(tb: np.ndarray, start: int, wheel: int,
+                                 weights: tuple[int, int, float, float]) -> float:
+    """:func:`table_cornering_stiffness` at a load > 0 with its lateral ``weights``: the
+    secant at the smallest listed positive slip, as :func:`_carpet_stiffness`."""
+    o = start + int(tb[start + TABLE_LATERAL_OFFSET + wheel])
+    j0, j1, w0, w1 = weights
+    s = _first_positive_slip(tb, o)
+    return _carpet_force_at(tb, o, j0, j1, w0, w1, s) / s
 
 
 @nb.njit(cache=True, inline="always")
