@@ -46,6 +46,7 @@ import numba as nb
 import numpy as np
 
 from vehicle_roll_sim.errors import ParameterError
+from vehicle_roll_sim.physics.indexing import at
 
 #: Header of the suspension block: per corner the offsets (from the block start, 0 = none)
 #: of the spring, damper, jounce-stop and rebound-stop curves, per axle the auxiliary roll
@@ -256,8 +257,9 @@ class SuspensionTables:
 
 @nb.njit(cache=True, inline="always")
 def _curve_value(tb: np.ndarray, o: int, value: float) -> float:
-    """The curve at ``tb[o]`` (count, x, y) at ``value``: linear, extrapolated."""
-    n = int(tb[o])
+    """The curve at ``tb[o]`` (count, x, y) at ``value``: linear, extrapolated (its
+    offsets are >= 0: read with :func:`.indexing.at`)."""
+    n = int(at(tb, o))
     uniform = n < 0
     if uniform:
         n = -n
@@ -265,45 +267,45 @@ def _curve_value(tb: np.ndarray, o: int, value: float) -> float:
     ys = o + 1 + n
     lo = 0
     hi = n - 1
-    if value <= tb[xs + 1]:
+    if value <= at(tb, xs + 1):
         lo = 0
-    elif value >= tb[xs + n - 2]:
+    elif value >= at(tb, xs + n - 2):
         lo = n - 2
     elif uniform:
         # between the evenly spaced inner points (the second to the last-but-one)
-        lo = 1 + int((value - tb[ys + n]) * tb[ys + n + 1])
+        lo = 1 + int((value - at(tb, ys + n)) * at(tb, ys + n + 1))
         lo = min(max(lo, 1), n - 3)
     else:
         while hi - lo > 1:
             mid = (lo + hi) // 2
-            if tb[xs + mid] <= value:
+            if at(tb, xs + mid) <= value:
                 lo = mid
             else:
                 hi = mid
-    x0 = tb[xs + lo]
-    y0 = tb[ys + lo]
-    return y0 + (value - x0) * (tb[ys + lo + 1] - y0) / (tb[xs + lo + 1] - x0)
+    x0 = at(tb, xs + lo)
+    y0 = at(tb, ys + lo)
+    return y0 + (value - x0) * (at(tb, ys + lo + 1) - y0) / (at(tb, xs + lo + 1) - x0)
 
 
 @nb.njit(cache=True, inline="always")
 def corner_force(tb: np.ndarray, start: int, corner: int, stiffness: float, damping: float,
                  deflection: float, rate: float) -> float:
     """Suspension force of one corner on the body (> 0 up): spring, damper and stops."""
-    o = int(tb[start + SUSP_SPRING + corner])
+    o = int(at(tb, start + SUSP_SPRING + corner))
     if o > 0:
         force = stiffness * _curve_value(tb, start + o, deflection)
     else:
         force = stiffness * deflection
-    o = int(tb[start + SUSP_DAMPER + corner])
+    o = int(at(tb, start + SUSP_DAMPER + corner))
     if o > 0:
         force += damping * _curve_value(tb, start + o, rate)
     else:
         force += damping * rate
-    if deflection > tb[start + SUSP_JOUNCE_GAP + corner]:
-        force += _curve_value(tb, start + int(tb[start + SUSP_JOUNCE_STOP + corner]),
+    if deflection > at(tb, start + SUSP_JOUNCE_GAP + corner):
+        force += _curve_value(tb, start + int(at(tb, start + SUSP_JOUNCE_STOP + corner)),
                               deflection)
-    elif deflection < tb[start + SUSP_REBOUND_GAP + corner]:
-        force += _curve_value(tb, start + int(tb[start + SUSP_REBOUND_STOP + corner]),
+    elif deflection < at(tb, start + SUSP_REBOUND_GAP + corner):
+        force += _curve_value(tb, start + int(at(tb, start + SUSP_REBOUND_STOP + corner)),
                               deflection)
     return force
 
@@ -312,7 +314,7 @@ def corner_force(tb: np.ndarray, start: int, corner: int, stiffness: float, damp
 def spring_force(tb: np.ndarray, start: int, corner: int, stiffness: float,
                  deflection: float) -> float:
     """A corner's spring alone (its curve, or linear without one), > 0 up on the body."""
-    o = int(tb[start + SUSP_SPRING + corner]) if start > 0 else 0
+    o = int(at(tb, start + SUSP_SPRING + corner)) if start > 0 else 0
     if o > 0:
         return stiffness * _curve_value(tb, start + o, deflection)
     return stiffness * deflection
@@ -321,7 +323,7 @@ def spring_force(tb: np.ndarray, start: int, corner: int, stiffness: float,
 @nb.njit(cache=True, inline="always")
 def damper_force(tb: np.ndarray, start: int, corner: int, damping: float, rate: float) -> float:
     """A corner's damper alone (its curve, or linear without one), > 0 up on the body."""
-    o = int(tb[start + SUSP_DAMPER + corner]) if start > 0 else 0
+    o = int(at(tb, start + SUSP_DAMPER + corner)) if start > 0 else 0
     if o > 0:
         return damping * _curve_value(tb, start + o, rate)
     return damping * rate
@@ -332,17 +334,17 @@ def stop_force(tb: np.ndarray, start: int, corner: int, deflection: float) -> fl
     """A corner's jounce and rebound stops at the wheel's deflection (0 without tables)."""
     if start <= 0:
         return 0.0
-    if deflection > tb[start + SUSP_JOUNCE_GAP + corner]:
-        return _curve_value(tb, start + int(tb[start + SUSP_JOUNCE_STOP + corner]), deflection)
-    if deflection < tb[start + SUSP_REBOUND_GAP + corner]:
-        return _curve_value(tb, start + int(tb[start + SUSP_REBOUND_STOP + corner]), deflection)
+    if deflection > at(tb, start + SUSP_JOUNCE_GAP + corner):
+        return _curve_value(tb, start + int(at(tb, start + SUSP_JOUNCE_STOP + corner)), deflection)
+    if deflection < at(tb, start + SUSP_REBOUND_GAP + corner):
+        return _curve_value(tb, start + int(at(tb, start + SUSP_REBOUND_STOP + corner)), deflection)
     return 0.0
 
 
 @nb.njit(cache=True, inline="always")
 def aux_roll(tb: np.ndarray, start: int, axle: int, relative_roll: float) -> float:
     """The axle's auxiliary roll curve, normalised (slope 1 at 0), at ``phi - phi_axle``."""
-    o = int(tb[start + SUSP_AUX + axle])
+    o = int(at(tb, start + SUSP_AUX + axle))
     if o > 0:
         return _curve_value(tb, start + o, relative_roll)
     return relative_roll
@@ -354,7 +356,7 @@ def kinematic_curve(tb: np.ndarray, start: int, slot: int, corner: int, deflecti
     """A corner's camber or toe (``slot`` SUSP_CAMBER or SUSP_TOE) at ``deflection``: its
     curve where it has one, else ``slope x deflection``."""
     if start > 0:
-        o = int(tb[start + slot + corner])
+        o = int(at(tb, start + slot + corner))
         if o > 0:
             return _curve_value(tb, start + o, deflection)
     return slope * deflection
@@ -364,7 +366,7 @@ def kinematic_curve(tb: np.ndarray, start: int, slot: int, corner: int, deflecti
 def roll_centre_migration(tb: np.ndarray, start: int, corner: int, deflection: float) -> float:
     """The corner's change of outward contact motion per unit jounce at ``deflection``; 0
     without a curve."""
-    o = int(tb[start + SUSP_ROLL_CENTRE + corner])
+    o = int(at(tb, start + SUSP_ROLL_CENTRE + corner))
     if o > 0:
         return _curve_value(tb, start + o, deflection)
     return 0.0

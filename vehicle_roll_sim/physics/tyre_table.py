@@ -40,6 +40,7 @@ import numba as nb
 import numpy as np
 
 from vehicle_roll_sim.errors import ParameterError
+from vehicle_roll_sim.physics.indexing import at
 from vehicle_roll_sim.physics.suspension_table import Curve, _curve_value
 
 WHEELS = ("fl", "fr", "rl", "rr")
@@ -273,7 +274,7 @@ def _bisect(grid: np.ndarray, start: int, n: int, value: float) -> int:
     hi = n - 1
     while hi - lo > 1:
         mid = (lo + hi) // 2
-        if grid[start + mid] <= value:
+        if at(grid, start + mid) <= value:
             lo = mid
         else:
             hi = mid
@@ -283,18 +284,18 @@ def _bisect(grid: np.ndarray, start: int, n: int, value: float) -> int:
 @nb.njit(cache=True, inline="always")
 def _load_weights(tb: np.ndarray, o: int, fz: float) -> tuple[int, int, float, float]:
     """Columns (j0, j1) and weights (w0, w1) for a load; j0 = -1 is the zero-load column."""
-    n_slip = int(tb[o + _N_SLIP])
-    n_load = int(tb[o + _N_LOAD])
+    n_slip = int(at(tb, o + _N_SLIP))
+    n_load = int(at(tb, o + _N_LOAD))
     loads = o + _HEADER + n_slip
-    first = tb[loads]
+    first = at(tb, loads)
     if n_load == 1 or fz <= first:
         return -1, 0, 1.0 - fz / first, fz / first
-    if fz >= tb[loads + n_load - 1]:
+    if fz >= at(tb, loads + n_load - 1):
         j = n_load - 2
     else:
         j = _bisect(tb, loads, n_load, fz)
-    f0 = tb[loads + j]
-    f1 = tb[loads + j + 1]
+    f0 = at(tb, loads + j)
+    f1 = at(tb, loads + j + 1)
     w1 = (fz - f0) / (f1 - f0)  # > 1 above the last column: linear extrapolation
     return j, j + 1, 1.0 - w1, w1
 
@@ -305,40 +306,40 @@ def _carpet_force_at(tb: np.ndarray, o: int, j0: int, j1: int, w0: float, w1: fl
     """Force at a slip for a load given by its columns and weights (:func:`_load_weights`;
     column -1 is the zero-load column): one slip bracket serves both columns, a symmetric
     carpet is extended oddly (``F(-s) = -F(s)``)."""
-    n_slip = int(tb[o + _N_SLIP])
-    n_load = int(tb[o + _N_LOAD])
+    n_slip = int(at(tb, o + _N_SLIP))
+    n_load = int(at(tb, o + _N_LOAD))
     slips = o + _HEADER
     forces = o + _HEADER + n_slip + n_load
     sign = 1.0
     s = slip
-    if tb[slips] >= 0.0 and s < 0.0:
+    if at(tb, slips) >= 0.0 and s < 0.0:
         sign = -1.0
         s = -s
     scale = 1.0
-    if s <= tb[slips]:
+    if s <= at(tb, slips):
         row = 0
         w = 0.0
-        if tb[slips] > 0.0:  # a symmetric carpet without its zero row: linear to zero
-            scale = s / tb[slips]
-    elif s >= tb[slips + n_slip - 1]:
+        if at(tb, slips) > 0.0:  # a symmetric carpet without its zero row: linear to zero
+            scale = s / at(tb, slips)
+    elif s >= at(tb, slips + n_slip - 1):
         row = n_slip - 2
         w = 1.0
     else:
-        even = int(tb[o + _N_EVEN])
-        if s < tb[slips + even]:
-            row = int((s - tb[slips]) * tb[o + _EVEN_PER_UNIT])
+        even = int(at(tb, o + _N_EVEN))
+        if s < at(tb, slips + even):
+            row = int((s - at(tb, slips)) * at(tb, o + _EVEN_PER_UNIT))
             row = min(max(row, 0), even - 1)
         else:
             row = even + _bisect(tb, slips + even, n_slip - even, s)
-        s0 = tb[slips + row]
-        w = (s - s0) / (tb[slips + row + 1] - s0)
+        s0 = at(tb, slips + row)
+        w = (s - s0) / (at(tb, slips + row + 1) - s0)
     lo = forces + row * n_load
     hi = lo + n_load
     f = 0.0
     if j0 >= 0:
-        f += w0 * ((1.0 - w) * tb[lo + j0] + w * tb[hi + j0])
+        f += w0 * ((1.0 - w) * at(tb, lo + j0) + w * at(tb, hi + j0))
     if j1 >= 0:
-        f += w1 * ((1.0 - w) * tb[lo + j1] + w * tb[hi + j1])
+        f += w1 * ((1.0 - w) * at(tb, lo + j1) + w * at(tb, hi + j1))
     return sign * scale * f
 
 
@@ -351,23 +352,23 @@ def _carpet_force(tb: np.ndarray, o: int, fz: float, slip: float) -> float:
 @nb.njit(cache=True, inline="always")
 def _peak_slip_at(tb: np.ndarray, o: int, j0: int, j1: int, w1: float) -> float:
     """Slip of the pure-slip force peak (interpolated between the load columns, > 0)."""
-    n_slip = int(tb[o + _N_SLIP])
-    n_load = int(tb[o + _N_LOAD])
+    n_slip = int(at(tb, o + _N_SLIP))
+    n_load = int(at(tb, o + _N_LOAD))
     peaks = o + _HEADER + n_slip + n_load + n_slip * n_load
     if j0 < 0:
-        return tb[peaks]
+        return at(tb, peaks)
     w1c = min(max(w1, 0.0), 1.0)
-    return (1.0 - w1c) * tb[peaks + j0] + w1c * tb[peaks + j1]
+    return (1.0 - w1c) * at(tb, peaks + j0) + w1c * at(tb, peaks + j1)
 
 
 @nb.njit(cache=True, inline="always")
 def _first_positive_slip(tb: np.ndarray, o: int) -> float:
-    n_slip = int(tb[o + _N_SLIP])
+    n_slip = int(at(tb, o + _N_SLIP))
     slips = o + _HEADER
     for i in range(n_slip):
-        if tb[slips + i] > 0.0:
-            return tb[slips + i]
-    return tb[slips + n_slip - 1]
+        if at(tb, slips + i) > 0.0:
+            return at(tb, slips + i)
+    return at(tb, slips + n_slip - 1)
 
 
 @nb.njit(cache=True, inline="always")
@@ -382,7 +383,7 @@ def table_load_weights(tb: np.ndarray, start: int, wheel: int,
                        fz: float) -> tuple[int, int, float, float]:
     """The columns and weights (:func:`_load_weights`) of a load > 0 in a wheel's lateral
     carpet: the ``weights`` of the ``table_*_at`` functions, found once per wheel and step."""
-    return _load_weights(tb, start + int(tb[start + TABLE_LATERAL_OFFSET + wheel]), fz)
+    return _load_weights(tb, start + int(at(tb, start + TABLE_LATERAL_OFFSET + wheel)), fz)
 
 
 @nb.njit(cache=True, inline="always")
@@ -391,7 +392,7 @@ def _shared_weights(tb: np.ndarray, start: int, wheel: int, o: int, fz: float,
     """The load columns and weights of the wheel's carpet at ``tb[o]``: the lateral
     carpet's ``weights`` where the wheel's carpets share its loads (the same loads give
     the same columns and weights, bit for bit), else looked up in its own loads."""
-    if tb[start + TABLE_SHARED_LOADS + wheel] != 0.0:
+    if at(tb, start + TABLE_SHARED_LOADS + wheel) != 0.0:
         return weights
     return _load_weights(tb, o, fz)
 
@@ -417,10 +418,10 @@ def table_tyre_forces_at(tb: np.ndarray, start: int, wheel: int, fz: float,
     (:func:`table_load_weights`). Each carpet's load columns are found once and reused
     for its peak, stiffness and force.
     """
-    o_y = start + int(tb[start + TABLE_LATERAL_OFFSET + wheel])
-    o_x = start + int(tb[start + TABLE_LONGITUDINAL_OFFSET + wheel])
-    r_y = tb[start + TABLE_FRICTION_RATIO_Y + wheel]
-    r_x = tb[start + TABLE_FRICTION_RATIO_X + wheel]
+    o_y = start + int(at(tb, start + TABLE_LATERAL_OFFSET + wheel))
+    o_x = start + int(at(tb, start + TABLE_LONGITUDINAL_OFFSET + wheel))
+    r_y = at(tb, start + TABLE_FRICTION_RATIO_Y + wheel)
+    r_x = at(tb, start + TABLE_FRICTION_RATIO_X + wheel)
     jy0, jy1, wy0, wy1 = weights
     jx0, jx1, wx0, wx1 = _shared_weights(tb, start, wheel, o_x, fz, weights)
     alpha_peak = r_y * _peak_slip_at(tb, o_y, jy0, jy1, wy1)
@@ -451,13 +452,13 @@ def _relaxation_length(tb: np.ndarray, o: int, slip_angle: float, fz: float) -> 
     """The relaxation block at ``tb[o]`` (:meth:`RelaxationLength.packed`) at a lagged slip
     angle and a load, m (never below 1 mm)."""
     slip_curve = o + _RELAX_CURVES
-    load_curve = o + int(tb[o + _RELAX_LOAD_CURVE])
+    load_curve = o + int(at(tb, o + _RELAX_LOAD_CURVE))
     a = _curve_value(tb, slip_curve, abs(slip_angle))
     b = _curve_value(tb, load_curve, fz)
-    if tb[o + _RELAX_COMBINE] > 0.5:
-        length = a + b + tb[o + _RELAX_OFFSET]
+    if at(tb, o + _RELAX_COMBINE) > 0.5:
+        length = a + b + at(tb, o + _RELAX_OFFSET)
     else:
-        length = a * b + tb[o + _RELAX_OFFSET]
+        length = a * b + at(tb, o + _RELAX_OFFSET)
     return max(length, 1e-3)
 
 
@@ -478,12 +479,12 @@ def table_aligning_moment_at(tb: np.ndarray, start: int, wheel: int, fz: float,
                              weights: tuple[int, int, float, float],
                              slip_angle: float) -> float:
     """:func:`table_aligning_moment` at a load ``fz`` > 0 with its lateral ``weights``."""
-    o = int(tb[start + TABLE_ALIGNING_OFFSET + wheel])
+    o = int(at(tb, start + TABLE_ALIGNING_OFFSET + wheel))
     if o == 0:
         return 0.0
     o += start
     j0, j1, w0, w1 = _shared_weights(tb, start, wheel, o, fz, weights)
-    r_y = tb[start + TABLE_FRICTION_RATIO_Y + wheel]
+    r_y = at(tb, start + TABLE_FRICTION_RATIO_Y + wheel)
     return -r_y * _carpet_force_at(tb, o, j0, j1, w0, w1, slip_angle / r_y)
 
 
@@ -502,7 +503,7 @@ def table_cornering_stiffness_at(tb: np.ndarray, start: int, wheel: int,
                                  weights: tuple[int, int, float, float]) -> float:
     """:func:`table_cornering_stiffness` at a load > 0 with its lateral ``weights``: the
     secant at the smallest listed positive slip, as :func:`_carpet_stiffness`."""
-    o = start + int(tb[start + TABLE_LATERAL_OFFSET + wheel])
+    o = start + int(at(tb, start + TABLE_LATERAL_OFFSET + wheel))
     j0, j1, w0, w1 = weights
     s = _first_positive_slip(tb, o)
     return _carpet_force_at(tb, o, j0, j1, w0, w1, s) / s
@@ -513,13 +514,13 @@ def lag_rate(tb: np.ndarray, start: int, wheel: int, slip_angle: float, fz: floa
              speed: float) -> float:
     """``|v_x| / L``, 1/s, of a wheel's lagged slip angle (``tb[start:]`` the table block);
     -1 where the wheel has no relaxation length (its slip acts instantly)."""
-    o = int(tb[start + TABLE_RELAXATION_OFFSET + wheel])
+    o = int(at(tb, start + TABLE_RELAXATION_OFFSET + wheel))
     if o == 0:
         return -1.0
     o += start
     length = _relaxation_length(tb, o, slip_angle, fz)
     rate = abs(speed) / length
-    min_time = tb[o + _RELAX_MIN_TIME]
+    min_time = at(tb, o + _RELAX_MIN_TIME)
     if min_time > 0.0 and rate * min_time > 1.0:
         rate = 1.0 / min_time
     return rate
