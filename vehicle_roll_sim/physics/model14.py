@@ -161,6 +161,7 @@ from vehicle_roll_sim.physics.layout import (
     Y_POSITION,
     YAW_RATE,
 )
+from vehicle_roll_sim.physics.indexing import at
 from vehicle_roll_sim.physics.params import AIR_DENSITY, GRAVITY, VehicleParameters
 from vehicle_roll_sim.physics.suspension_table import (
     SUSP_CAMBER,
@@ -419,7 +420,7 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
             toe_slope = kc[K_TOE_REAR]
             camber_slope = kc[K_CAMBER_REAR]
         if toe_slope != 0.0 or static_toe != 0.0 or (
-                susp > 0 and i >= 2 and kc[susp + SUSP_TOE + i] > 0.0):
+                susp > 0 and i >= 2 and at(kc, susp + SUSP_TOE + i) > 0.0):
             # toe-in turns a left wheel right and a right wheel left (a front toe curve
             # applies only where the wheel angle is derived, as its slope)
             toe = kinematic_curve(kc, susp if (i >= 2 or toe_slope != 0.0) else 0,
@@ -578,10 +579,16 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
     phid_axle_r = (x[UNSPRUNG_VELOCITY + 2] - x[UNSPRUNG_VELOCITY + 3]) / t_r
     relative_f = phi - phi_axle_f
     relative_r = phi - phi_axle_r
+    # the contact's outward motion per jounce at design, 2 h_rc / track (roll-centre
+    # migration below), once per axle instead of once per wheel
+    jack_ratio_f = 0.0
+    jack_ratio_r = 0.0
     if susp > 0:
         # the auxiliary roll moment as its table (normalised: slope 1 at design)
         relative_f = aux_roll(kc, susp, 0, relative_f)
         relative_r = aux_roll(kc, susp, 1, relative_r)
+        jack_ratio_f = 2.0 * kc[K_ROLL_CENTRE_FRONT] / t_f
+        jack_ratio_r = 2.0 * kc[K_ROLL_CENTRE_REAR] / t_r
     bar_f = (-kc[K_BAR_STIFFNESS_FRONT] * relative_f
              - kc[K_BAR_DAMPING_FRONT] * (phid - phid_axle_f) + m_front)
     bar_r = (-kc[K_BAR_STIFFNESS_REAR] * relative_r
@@ -683,19 +690,19 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         else:
             bar_force = -bar_r / t_r if left else bar_r / t_r
             link_force = link_r if left else -link_r
-        if susp > 0 and kc[susp + SUSP_ROLL_CENTRE + i] > 0.0:
+        if susp > 0 and at(kc, susp + SUSP_ROLL_CENTRE + i) > 0.0:
             # roll-centre migration: the wheel's own jacking force, its link force times the
             # contact's outward motion per jounce at this jounce (2 h_rc / track at design
             # plus the migration), in place of its share of the axle's at design
             if i < 2:
                 own = fy_0 if left else fy_1
                 axle_fy = fy_front - mu_f
-                ratio = 2.0 * kc[K_ROLL_CENTRE_FRONT] / t_f
+                ratio = jack_ratio_f
                 through = through_f
             else:
                 own = fy_2 if left else fy_3
                 axle_fy = fy_rear - mu_r
-                ratio = 2.0 * kc[K_ROLL_CENTRE_REAR] / t_r
+                ratio = jack_ratio_r
                 through = through_r
             own -= kc[K_UNSPRUNG_MASS + i] * a_y * through
             jack = (own * (ratio + roll_centre_migration(kc, susp, i, deflection))
