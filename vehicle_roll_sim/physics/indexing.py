@@ -16,18 +16,26 @@ from numba.extending import intrinsic
 
 
 def _at_typer(typingctx: Any, array: Any, index: Any) -> Any:
-    if not (isinstance(array, types.Array) and array.ndim == 1 and array.layout == "C"
+    if not (isinstance(array, types.Array) and array.ndim == 1
             and isinstance(index, types.Integer)):
         return None
 
     def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
-        source = context.make_array(signature.args[0])(context, builder, args[0])
-        pointer = cgutils.gep_inbounds(builder, source.data, args[1])
-        return context.unpack_value(builder, signature.args[0].dtype, pointer)
+        kind = signature.args[0]
+        source = context.make_array(kind)(context, builder, args[0])
+        index = context.cast(builder, args[1], signature.args[1], types.intp)
+        # numba's own element address (strides of a non-contiguous array included), only
+        # without the wrap of a negative index and without a bounds check
+        pointer = cgutils.get_item_pointer2(context, builder, source.data,
+                                            cgutils.unpack_tuple(builder, source.shape),
+                                            cgutils.unpack_tuple(builder, source.strides),
+                                            kind.layout, [index], wraparound=False,
+                                            boundscheck=False)
+        return context.unpack_value(builder, kind.dtype, pointer)
 
     return array.dtype(array, index), codegen
 
 
-#: ``at(a, i)``: ``a[i]`` of a C-contiguous 1-D array for an index ``0 <= i < len(a)``
-#: (unchecked: the caller's offsets guarantee it).
+#: ``at(a, i)``: ``a[i]`` of a 1-D array for an index ``0 <= i < len(a)`` (unchecked: the
+#: caller's offsets guarantee it).
 at: Any = intrinsic(_at_typer)

@@ -54,6 +54,7 @@ import math
 import numba as nb
 import numpy as np
 
+from vehicle_roll_sim.physics.indexing import at
 from vehicle_roll_sim.physics.layout import (
     CH_HEADING,
     CH_HEAVE,
@@ -161,7 +162,6 @@ from vehicle_roll_sim.physics.layout import (
     Y_POSITION,
     YAW_RATE,
 )
-from vehicle_roll_sim.physics.indexing import at
 from vehicle_roll_sim.physics.params import AIR_DENSITY, GRAVITY, VehicleParameters
 from vehicle_roll_sim.physics.suspension_table import (
     SUSP_CAMBER,
