@@ -281,3 +281,33 @@ def test_carsim_relaxation_lengths_and_aligning_moments_are_read(tmp_path: Path)
     path = write_vehicle_file(tmp_path / "vehicle.yaml", vehicle.parameters,
                               known=PARAMETER_NAMES, tyre_tables=tables)
     assert load_vehicle_file(path).tyre_tables == tables
+
+
+def test_carpets_with_their_own_loads_interpolate_in_them() -> None:
+    # the lateral carpet's load interpolation serves the longitudinal and aligning carpets
+    # only where they list the same loads (TABLE_SHARED_LOADS); a longitudinal carpet on a
+    # coarser load grid is interpolated in its own loads
+    from vehicle_roll_sim.physics.tyre_table import (
+        TABLE_SHARED_LOADS,
+        _carpet_force,
+        table_cornering_stiffness,
+    )
+
+    coarse = LOADS[::3]
+    kappa = np.linspace(0.0, 1.0, 101)
+    fx = np.array([[_mf(fz, k, 0.0)[0] for fz in coarse] for k in kappa])
+    longitudinal = TyreCarpet.from_arrays(kappa, coarse, fx)
+    mixed = TyreTables(TABLES.lateral, (longitudinal,) * 4)
+    packed = mixed.packed()
+    assert list(PACKED[TABLE_SHARED_LOADS:TABLE_SHARED_LOADS + 4]) == [1.0] * 4
+    assert list(packed[TABLE_SHARED_LOADS:TABLE_SHARED_LOADS + 4]) == [0.0] * 4
+    own = longitudinal.packed()
+    for fz in (1200.0, 3333.0, 6100.0):
+        for k in (-0.3, 0.05, 0.12):
+            got, _, _ = table_tyre_forces(packed, 0, 1, fz, k, 0.0)
+            assert got == pytest.approx(_carpet_force(own, 0, fz, k), rel=1e-12)
+        # the lateral carpet is unchanged: the same forces and stiffness as with shared loads
+        assert (table_tyre_forces(packed, 0, 0, fz, 0.0, 0.05)[1]
+                == table_tyre_forces(PACKED, 0, 0, fz, 0.0, 0.05)[1])
+        assert (table_cornering_stiffness(packed, 0, 0, fz)
+                == table_cornering_stiffness(PACKED, 0, 0, fz))
