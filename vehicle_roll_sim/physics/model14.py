@@ -64,6 +64,7 @@ import math
 import numba as nb
 import numpy as np
 
+from vehicle_roll_sim.physics.indexing import at
 from vehicle_roll_sim.physics.layout import (
     CH_HEADING,
     CH_HEAVE,
@@ -191,9 +192,10 @@ from vehicle_roll_sim.physics.suspension_table import (
 from vehicle_roll_sim.physics.tyre import N_TYRE_COEFFICIENTS, tyre_coefficients, tyre_forces
 from vehicle_roll_sim.physics.tyre_table import (
     lag_rate,
-    table_aligning_moment,
-    table_cornering_stiffness,
-    table_tyre_forces,
+    table_aligning_moment_at,
+    table_cornering_stiffness_at,
+    table_load_weights,
+    table_tyre_forces_at,
 )
 
 
@@ -433,7 +435,7 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
             toe_slope = kc[K_TOE_REAR]
             camber_slope = kc[K_CAMBER_REAR]
         if toe_slope != 0.0 or static_toe != 0.0 or (
-                susp > 0 and i >= 2 and kc[susp + SUSP_TOE + i] > 0.0):
+                susp > 0 and i >= 2 and at(kc, susp + SUSP_TOE + i) > 0.0):
             # toe-in turns a left wheel right and a right wheel left (a front toe curve
             # applies only where the wheel angle is derived, as its slope)
             toe = kinematic_curve(kc, susp if (i >= 2 or toe_slope != 0.0) else 0,
@@ -481,14 +483,23 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
             else:
                 tyre_alpha = lagged
             c_alpha = -1.0  # looked up when needed
+            # the load's place among the carpet's load columns, found once for the forces,
+            # the aligning moment and the cornering stiffness (a lifted wheel has none)
+            loaded = fz > 0.0
+            weights = table_load_weights(kc, K_TYRE_TABLE, i, fz if loaded else 1.0)
             if kc[K_CAMBER_THRUST] != 0.0 and gamma != 0.0:
                 # camber thrust within the tyre's friction: the inclination acts as the slip
                 # angle that gives its thrust at small slip, added to the slip
-                c_alpha = table_cornering_stiffness(kc, K_TYRE_TABLE, i, fz)
+                c_alpha = (table_cornering_stiffness_at(kc, K_TYRE_TABLE, i, weights)
+                           if loaded else 0.0)
                 if c_alpha > 0.0:
                     tyre_alpha -= kc[K_CAMBER_THRUST] * fz * gamma / c_alpha
-            fx, fy, slope = table_tyre_forces(kc, K_TYRE_TABLE, i, fz, kappa, tyre_alpha)
-            mz = table_aligning_moment(kc, K_TYRE_TABLE, i, fz, tyre_alpha)
+            if loaded:
+                fx, fy, slope = table_tyre_forces_at(kc, K_TYRE_TABLE, i, fz, weights, kappa,
+                                                     tyre_alpha)
+                mz = table_aligning_moment_at(kc, K_TYRE_TABLE, i, fz, weights, tyre_alpha)
+            else:
+                fx = fy = slope = mz = 0.0
             yaw_moment += mz
             if rate >= 0.0:
                 # the lag follows the kinematic slip plus the compliance's: the force of the
@@ -510,7 +521,8 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
                     sd = math.sin(delta + steer)
                 if (ci_fy != 0.0 and kc[K_CAMBER_THRUST] != 0.0) or c_lat != 0.0:
                     if c_alpha < 0.0:
-                        c_alpha = table_cornering_stiffness(kc, K_TYRE_TABLE, i, fz)
+                        c_alpha = (table_cornering_stiffness_at(kc, K_TYRE_TABLE, i, weights)
+                                   if loaded else 0.0)
                     if c_alpha > 0.0:
                         if ci_fy != 0.0:
                             target -= kc[K_CAMBER_THRUST] * fz * ci_fy * fy / c_alpha
@@ -582,10 +594,16 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
     phid_axle_r = (x[UNSPRUNG_VELOCITY + 2] - x[UNSPRUNG_VELOCITY + 3]) / t_r
     relative_f = phi - phi_axle_f
     relative_r = phi - phi_axle_r
+    # the contact's outward motion per jounce at design, 2 h_rc / track (roll-centre
+    # migration below), once per axle instead of once per wheel
+    jack_ratio_f = 0.0
+    jack_ratio_r = 0.0
     if susp > 0:
         # the auxiliary roll moment as its table (normalised: slope 1 at design)
         relative_f = aux_roll(kc, susp, 0, relative_f)
         relative_r = aux_roll(kc, susp, 1, relative_r)
+        jack_ratio_f = 2.0 * kc[K_ROLL_CENTRE_FRONT] / t_f
+        jack_ratio_r = 2.0 * kc[K_ROLL_CENTRE_REAR] / t_r
     bar_f = (-kc[K_BAR_STIFFNESS_FRONT] * relative_f
              - kc[K_BAR_DAMPING_FRONT] * (phid - phid_axle_f) + m_front)
     bar_r = (-kc[K_BAR_STIFFNESS_REAR] * relative_r
@@ -715,19 +733,19 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         else:
             bar_force = -bar_r / t_r if left else bar_r / t_r
             link_force = link_r if left else -link_r
-        if susp > 0 and kc[susp + SUSP_ROLL_CENTRE + i] > 0.0:
+        if susp > 0 and at(kc, susp + SUSP_ROLL_CENTRE + i) > 0.0:
             # roll-centre migration: the wheel's own jacking force, its link force times the
             # contact's outward motion per jounce at this jounce (2 h_rc / track at design
             # plus the migration), in place of its share of the axle's at design
             if i < 2:
                 own = fy_0 if left else fy_1
                 axle_fy = fy_front - mu_f
-                ratio = 2.0 * kc[K_ROLL_CENTRE_FRONT] / t_f
+                ratio = jack_ratio_f
                 through = through_f
             else:
                 own = fy_2 if left else fy_3
                 axle_fy = fy_rear - mu_r
-                ratio = 2.0 * kc[K_ROLL_CENTRE_REAR] / t_r
+                ratio = jack_ratio_r
                 through = through_r
             own -= kc[K_UNSPRUNG_MASS + i] * a_y * through
             jack = (own * (ratio + roll_centre_migration(kc, susp, i, deflection))
