@@ -15,11 +15,14 @@ from vehicle_roll_sim.physics.engine import simulate
 from vehicle_roll_sim.physics.params import PARAMETER_NAMES, VehicleParameters
 from vehicle_roll_sim.physics.scenarios import make_scenario
 from vehicle_roll_sim.physics.suspension_table import (
+    SUSP_BAND_SAME_X,
     Curve,
+    SpringHysteresis,
     SuspensionTables,
     aux_roll,
     corner_force,
     design_slope,
+    spring_force,
     stop_gap,
 )
 from vehicle_roll_sim.vehicle_file import load_vehicle_file, write_vehicle_file
@@ -55,13 +58,13 @@ def test_asymmetric_damper_compression_and_rebound() -> None:
     tb = _packed(tables)
     c = 5000.0  # the scalar: slope at design; the curve's own is 2500
     # compression at 0.05 m/s: 2000 N s/m x 0.05 x (5000 / 2500)
-    assert corner_force(tb, 0, 0, 0.0, c, 0.0, 0.05) == pytest.approx(200.0)
+    assert corner_force(tb, 0, 0, 0.0, c, 0.0, 0.05, 0.0) == pytest.approx(200.0)
     # rebound at -0.05 m/s: 3000 N s/m
-    assert corner_force(tb, 0, 0, 0.0, c, 0.0, -0.05) == pytest.approx(-300.0)
+    assert corner_force(tb, 0, 0, 0.0, c, 0.0, -0.05, 0.0) == pytest.approx(-300.0)
     # beyond the knee: compression 0.2 m/s -> (200 + 100) x 2
-    assert corner_force(tb, 0, 1, 0.0, c, 0.0, 0.2) == pytest.approx(600.0)
+    assert corner_force(tb, 0, 1, 0.0, c, 0.0, 0.2, 0.0) == pytest.approx(600.0)
     # the spring stays linear (no spring table): k x deflection
-    assert corner_force(tb, 0, 2, 30000.0, c, 0.01, 0.0) == pytest.approx(300.0)
+    assert corner_force(tb, 0, 2, 30000.0, c, 0.01, 0.0, 0.0) == pytest.approx(300.0)
 
 
 def test_stops_engage_only_beyond_their_gap() -> None:
@@ -70,10 +73,10 @@ def test_stops_engage_only_beyond_their_gap() -> None:
     tb = _packed(SuspensionTables(jounce_stop=(JOUNCE,) * 4, rebound_stop=(REBOUND,) * 4))
     k = 20000.0
     for deflection in (-0.0399, 0.0, 0.03, 0.0599):
-        assert corner_force(tb, 0, 0, k, 0.0, deflection, 0.0) == pytest.approx(k * deflection)
-    assert corner_force(tb, 0, 0, k, 0.0, 0.065, 0.0) == pytest.approx(k * 0.065 + 2500.0)
-    assert corner_force(tb, 0, 0, k, 0.0, 0.08, 0.0) == pytest.approx(k * 0.08 + 10000.0)
-    assert corner_force(tb, 0, 0, k, 0.0, -0.045, 0.0) == pytest.approx(-k * 0.045 - 1000.0)
+        assert corner_force(tb, 0, 0, k, 0.0, deflection, 0.0, 0.0) == pytest.approx(k * deflection)
+    assert corner_force(tb, 0, 0, k, 0.0, 0.065, 0.0, 0.0) == pytest.approx(k * 0.065 + 2500.0)
+    assert corner_force(tb, 0, 0, k, 0.0, 0.08, 0.0, 0.0) == pytest.approx(k * 0.08 + 10000.0)
+    assert corner_force(tb, 0, 0, k, 0.0, -0.045, 0.0, 0.0) == pytest.approx(-k * 0.045 - 1000.0)
     with pytest.raises(ParameterError, match="jounce stop"):
         SuspensionTables(jounce_stop=(Curve.from_arrays([0.0, 0.1], [100.0, 0.0]),) * 4)
 
@@ -85,9 +88,9 @@ def test_spring_and_aux_tables_scaled_by_their_scalars() -> None:
     tables = SuspensionTables(spring=(spring,) * 4, aux_roll=(aux, None))
     tb = _packed(tables)
     assert tables.design_slopes()["spring"][0] == pytest.approx(20000.0)
-    assert corner_force(tb, 0, 0, 20000.0, 0.0, 0.045, 0.0) == pytest.approx(1200.0)
-    assert corner_force(tb, 0, 0, 40000.0, 0.0, 0.045, 0.0) == pytest.approx(2400.0)
-    assert corner_force(tb, 0, 0, 20000.0, 0.0, -0.05, 0.0) == pytest.approx(-1000.0)
+    assert corner_force(tb, 0, 0, 20000.0, 0.0, 0.045, 0.0, 0.0) == pytest.approx(1200.0)
+    assert corner_force(tb, 0, 0, 40000.0, 0.0, 0.045, 0.0, 0.0) == pytest.approx(2400.0)
+    assert corner_force(tb, 0, 0, 20000.0, 0.0, -0.05, 0.0, 0.0) == pytest.approx(-1000.0)
     # aux: normalised by its design slope (mean of 30 000 and 20 000)
     assert aux_roll(tb, 0, 0, 0.1) == pytest.approx(3000.0 / 25000.0)
     assert aux_roll(tb, 0, 1, 0.1) == pytest.approx(0.1)  # rear: linear
@@ -221,3 +224,34 @@ def test_importer_reads_the_pickups_leaf_spring_band() -> None:
     assert hyst.beta_compression == pytest.approx(0.002)
     assert hyst.beta_extension == pytest.approx(0.002)
     assert hyst.start == pytest.approx((static - 0.5 * (comp + ext)) / half, abs=0.01)
+
+
+def test_a_band_on_the_springs_rows_shares_its_segment() -> None:
+    """A band listing the spring curve's deflections reuses the spring's segment
+    (SUSP_BAND_SAME_X); the same band with an extra point on one of its segments (the same
+    function, other rows) is searched on its own: both give the same force everywhere."""
+    xs = [-0.08, -0.05, -0.02, 0.0, 0.03, 0.07]
+    spring = Curve.from_arrays(xs, [-1900.0, -1100.0, -420.0, 0.0, 700.0, 1900.0])
+    band_y = [300.0, 260.0, 240.0, 250.0, 270.0, 330.0]
+    own_rows = SpringHysteresis(Curve.from_arrays(xs, band_y), 0.002, 0.003, 0.4)
+    # a point halfway along the (0.0, 0.03) segment, on the line: the same band
+    more_x = [*xs[:4], 0.015, *xs[4:]]
+    more_y = [*band_y[:4], 260.0, *band_y[4:]]
+    other_rows = SpringHysteresis(Curve.from_arrays(more_x, more_y), 0.002, 0.003, 0.4)
+    # behind one coefficient, as in the kernel (the block starts at 1)
+    shared = np.concatenate([[0.0], _packed(
+        SuspensionTables(spring=(spring,) * 4, hysteresis=(own_rows,) * 4))])
+    searched = np.concatenate([[0.0], _packed(
+        SuspensionTables(spring=(spring,) * 4, hysteresis=(other_rows,) * 4))])
+    assert shared[1 + SUSP_BAND_SAME_X + 1] == 1.0 and searched[1 + SUSP_BAND_SAME_X + 1] == 0.0
+    k = 25000.0
+    for deflection in (-0.09, -0.06, -0.021, 0.0, 0.01, 0.029, 0.05, 0.08):
+        for state in (-1.2, 0.0, 0.5):
+            f_shared = corner_force(shared, 1, 1, k, 0.0, deflection, 0.0, state)
+            f_searched = corner_force(searched, 1, 1, k, 0.0, deflection, 0.0, state)
+            assert f_shared == pytest.approx(f_searched, rel=1e-12, abs=1e-9)
+            assert spring_force(shared, 1, 1, k, deflection, state) == pytest.approx(
+                f_shared, rel=1e-12, abs=1e-9)
+    # the band moves the force: (w0 + state) b(x) - w0 b(0), scaled like the spring
+    without = corner_force(shared, 1, 1, k, 0.0, 0.01, 0.0, 0.0)
+    assert corner_force(shared, 1, 1, k, 0.0, 0.01, 0.0, 0.5) != pytest.approx(without)

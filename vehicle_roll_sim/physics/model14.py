@@ -186,7 +186,6 @@ from vehicle_roll_sim.physics.suspension_table import (
     kinematic_curve,
     roll_centre_migration,
     spring_force,
-    spring_hysteresis,
     stop_force,
 )
 from vehicle_roll_sim.physics.tyre import N_TYRE_COEFFICIENTS, tyre_coefficients, tyre_forces
@@ -662,12 +661,10 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
                                  - (z + y_s * phi - x_a * theta))
             damper_rate = (0.5 * (v_l + v_r) + y_d * (v_l - v_r) / track
                            - (zd + y_d * phid - x_a * thetad))
-            fs = spring_force(kc, susp, first + side, kc[K_SPRING + first + side],
-                              spring_deflection)
-            # the spring's hysteresis band at its seat (0 without one)
+            # with the spring's hysteresis band at its seat (0 without one)
             band = SPRING_HYSTERESIS + first + side
-            fs += spring_hysteresis(kc, susp, first + side, kc[K_SPRING + first + side],
-                                    spring_deflection, x[band])
+            fs = spring_force(kc, susp, first + side, kc[K_SPRING + first + side],
+                              spring_deflection, x[band])
             spring_rate = (0.5 * (v_l + v_r) + y_s * (v_l - v_r) / track
                            - (zd + y_s * phid - x_a * thetad))
             acc[band] = hysteresis_rate(kc, susp, first + side, x[band], spring_rate)
@@ -715,9 +712,7 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         else:
             if susp > 0:
                 f_s = corner_force(kc, susp, i, kc[K_SPRING + i], kc[K_DAMPER + i], deflection,
-                                   deflection_rate)
-                f_s += spring_hysteresis(kc, susp, i, kc[K_SPRING + i], deflection,
-                                         x[SPRING_HYSTERESIS + i])
+                                   deflection_rate, x[SPRING_HYSTERESIS + i])
                 acc[SPRING_HYSTERESIS + i] = hysteresis_rate(kc, susp, i,
                                                              x[SPRING_HYSTERESIS + i],
                                                              deflection_rate)

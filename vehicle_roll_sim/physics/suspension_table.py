@@ -75,7 +75,10 @@ SUSP_BETA_COMPRESSION = 42  # 4, m of deflection
 SUSP_BETA_EXTENSION = 46  # 4, m
 SUSP_BAND_START = 50  # 4: w at design (the static force's place in the band)
 SUSP_BAND_DESIGN = 54  # 4: the half band at design, normalised
-SUSP_HEADER = 58
+#: 4: 1 where the band's curve lists the spring curve's deflections (CarSim's FS_COMP and
+#: FS_EXT share their rows): one search of the deflection serves both
+SUSP_BAND_SAME_X = 58
+SUSP_HEADER = 62
 
 
 @dataclass(frozen=True)
@@ -106,15 +109,18 @@ class Curve:
     def packed(self, scale: float = 1.0) -> np.ndarray:
         """This curve's part of the block: point count (negative where the inner points,
         from the second to the last-but-one, are evenly spaced: the kernel then indexes
-        them directly instead of bisecting), the x, the y / scale, the second x and the
-        inner points' intervals per unit of x (0 when not evenly spaced)."""
+        them directly instead of bisecting), the x, the y / scale, the second x, the
+        inner points' intervals per unit of x (0 when not evenly spaced) and the segments'
+        slopes."""
         x = np.asarray(self.x, dtype=np.float64)
         inner = np.diff(x[1:-1])
         uniform = len(x) > 3 and float(np.ptp(inner)) <= 1e-9 * float(x[-2] - x[1])
         count = -len(x) if uniform else len(x)
         per_unit = (len(x) - 3) / float(x[-2] - x[1]) if uniform else 0.0
-        return np.concatenate([[count], x, np.asarray(self.y) / scale,
-                               [x[1] if len(x) > 2 else x[0], per_unit]])
+        y = np.asarray(self.y) / scale
+        # each segment's slope, so that the kernel multiplies instead of dividing
+        return np.concatenate([[count], x, y, [x[1] if len(x) > 2 else x[0], per_unit],
+                               np.diff(y) / np.diff(x)])
 
 
 def check_curve(curve: Curve, *, name: str) -> None:
@@ -306,6 +312,7 @@ class SuspensionTables:
             header[SUSP_BETA_EXTENSION + i] = hyst.beta_extension
             header[SUSP_BAND_START + i] = hyst.start
             header[SUSP_BAND_DESIGN + i] = hyst.band(0.0) / slope
+            header[SUSP_BAND_SAME_X + i] = float(hyst.band.x == spring.x)
             parts.append(block)
             offset += len(block)
         for i in range(4):
@@ -318,9 +325,10 @@ class SuspensionTables:
 
 
 @nb.njit(cache=True, inline="always")
-def _curve_value(tb: np.ndarray, o: int, value: float) -> float:
-    """The curve at ``tb[o]`` (count, x, y) at ``value``: linear, extrapolated (its
-    offsets are >= 0: read with :func:`.indexing.at`)."""
+def _curve_segment(tb: np.ndarray, o: int, value: float) -> int:
+    """The segment ``lo`` of the curve at ``tb[o]`` (count, x, y) that holds ``value``
+    (the first or last one beyond its ends; its offsets are >= 0: read with
+    :func:`.indexing.at`)."""
     n = int(at(tb, o))
     uniform = n < 0
     if uniform:
@@ -344,23 +352,39 @@ def _curve_value(tb: np.ndarray, o: int, value: float) -> float:
                 lo = mid
             else:
                 hi = mid
-    x0 = at(tb, xs + lo)
-    y0 = at(tb, ys + lo)
-    return y0 + (value - x0) * (at(tb, ys + lo + 1) - y0) / (at(tb, xs + lo + 1) - x0)
+    return lo
+
+
+@nb.njit(cache=True, inline="always")
+def _segment_value(tb: np.ndarray, o: int, lo: int, value: float) -> float:
+    """The curve at ``tb[o]`` at ``value``, linear on its segment ``lo``."""
+    n = abs(int(at(tb, o)))
+    xs = o + 1
+    ys = o + 1 + n
+    return at(tb, ys + lo) + (value - at(tb, xs + lo)) * at(tb, ys + n + 2 + lo)
+
+
+@nb.njit(cache=True, inline="always")
+def _curve_value(tb: np.ndarray, o: int, value: float) -> float:
+    """The curve at ``tb[o]`` (count, x, y) at ``value``: linear, extrapolated."""
+    return _segment_value(tb, o, _curve_segment(tb, o, value), value)
 
 
 @nb.njit(cache=True, inline="always")
 def corner_force(tb: np.ndarray, start: int, corner: int, stiffness: float, damping: float,
-                 deflection: float, rate: float) -> float:
-    """Suspension force of one corner on the body (> 0 up): spring, damper and stops."""
+                 deflection: float, rate: float, band_state: float) -> float:
+    """Suspension force of one corner on the body (> 0 up): spring, damper, stops and the
+    spring's hysteresis at its place ``band_state`` in the band."""
     o = int(at(tb, start + SUSP_SPRING + corner))
+    lo = 0
     if o > 0:
-        force = stiffness * _curve_value(tb, start + o, deflection)
+        lo = _curve_segment(tb, start + o, deflection)
+        force = stiffness * _segment_value(tb, start + o, lo, deflection)
     else:
         force = stiffness * deflection
-    o = int(at(tb, start + SUSP_DAMPER + corner))
-    if o > 0:
-        force += damping * _curve_value(tb, start + o, rate)
+    d = int(at(tb, start + SUSP_DAMPER + corner))
+    if d > 0:
+        force += damping * _curve_value(tb, start + d, rate)
     else:
         force += damping * rate
     if deflection > at(tb, start + SUSP_JOUNCE_GAP + corner):
@@ -369,32 +393,55 @@ def corner_force(tb: np.ndarray, start: int, corner: int, stiffness: float, damp
     elif deflection < at(tb, start + SUSP_REBOUND_GAP + corner):
         force += _curve_value(tb, start + int(at(tb, start + SUSP_REBOUND_STOP + corner)),
                               deflection)
+    if o > 0:  # a band is packed only with a spring curve
+        force += _hysteresis_force(tb, start, corner, stiffness, deflection, band_state, lo)
     return force
 
 
 @nb.njit(cache=True, inline="always")
 def spring_force(tb: np.ndarray, start: int, corner: int, stiffness: float,
-                 deflection: float) -> float:
-    """A corner's spring alone (its curve, or linear without one), > 0 up on the body."""
+                 deflection: float, band_state: float) -> float:
+    """A corner's spring alone (its curve, or linear without one), > 0 up on the body,
+    with its hysteresis at its place ``band_state`` in the band."""
     o = int(at(tb, start + SUSP_SPRING + corner)) if start > 0 else 0
     if o > 0:
-        return stiffness * _curve_value(tb, start + o, deflection)
+        lo = _curve_segment(tb, start + o, deflection)
+        force = stiffness * _segment_value(tb, start + o, lo, deflection)
+        return force + _hysteresis_force(tb, start, corner, stiffness, deflection,
+                                         band_state, lo)
     return stiffness * deflection
+
+
+@nb.njit(cache=True, inline="always")
+def _hysteresis_force(tb: np.ndarray, start: int, corner: int, stiffness: float,
+                      deflection: float, state: float, spring_segment: int) -> float:
+    """The hysteresis part of a corner's spring force (> 0 up on the body), scaled like the
+    spring: ``(w_0 + state) b(deflection) - w_0 b(0)``; 0 without a band. Where the band
+    lists the spring curve's deflections its segment is the spring's ``spring_segment``
+    (one search serves both)."""
+    o = int(at(tb, start + SUSP_BAND + corner))
+    if o <= 0:
+        return 0.0
+    if at(tb, start + SUSP_BAND_SAME_X + corner) > 0.5:
+        band = _segment_value(tb, start + o, spring_segment, deflection)
+    else:
+        band = _curve_value(tb, start + o, deflection)
+    w0 = at(tb, start + SUSP_BAND_START + corner)
+    return stiffness * ((w0 + state) * band - w0 * at(tb, start + SUSP_BAND_DESIGN + corner))
 
 
 @nb.njit(cache=True, inline="always")
 def spring_hysteresis(tb: np.ndarray, start: int, corner: int, stiffness: float,
                       deflection: float, state: float) -> float:
-    """The hysteresis part of a corner's spring force (> 0 up on the body), scaled like the
-    spring: ``(w_0 + state) b(deflection) - w_0 b(0)``; 0 without a band."""
+    """The hysteresis part of a corner's spring force alone (what :func:`corner_force` and
+    :func:`spring_force` add); 0 without a band."""
     if start <= 0:
         return 0.0
-    o = int(tb[start + SUSP_BAND + corner])
+    o = int(at(tb, start + SUSP_SPRING + corner))
     if o <= 0:
         return 0.0
-    w0 = tb[start + SUSP_BAND_START + corner]
-    return stiffness * ((w0 + state) * _curve_value(tb, start + o, deflection)
-                        - w0 * tb[start + SUSP_BAND_DESIGN + corner])
+    return _hysteresis_force(tb, start, corner, stiffness, deflection, state,
+                             _curve_segment(tb, start + o, deflection))
 
 
 @nb.njit(cache=True, inline="always")
@@ -402,12 +449,12 @@ def hysteresis_rate(tb: np.ndarray, start: int, corner: int, state: float,
                     rate: float) -> float:
     """d(state)/dt at deflection rate ``rate``: compressing, ``(1 - w) rate / beta_c``;
     extending, ``(1 + w) rate / beta_e``; 0 without a band."""
-    if start <= 0 or int(tb[start + SUSP_BAND + corner]) <= 0:
+    if start <= 0 or int(at(tb, start + SUSP_BAND + corner)) <= 0:
         return 0.0
-    w = tb[start + SUSP_BAND_START + corner] + state
+    w = at(tb, start + SUSP_BAND_START + corner) + state
     if rate > 0.0:
-        return (1.0 - w) * rate / tb[start + SUSP_BETA_COMPRESSION + corner]
-    return (1.0 + w) * rate / tb[start + SUSP_BETA_EXTENSION + corner]
+        return (1.0 - w) * rate / at(tb, start + SUSP_BETA_COMPRESSION + corner)
+    return (1.0 + w) * rate / at(tb, start + SUSP_BETA_EXTENSION + corner)
 
 
 @nb.njit(cache=True, inline="always")
@@ -417,7 +464,7 @@ def hysteresis_step(tb: np.ndarray, start: int, corner: int, state: float, d_sta
     relaxes exponentially toward the envelope it moves to, exactly over the step."""
     if d_state == 0.0:
         return state
-    target = (1.0 if d_state > 0.0 else -1.0) - tb[start + SUSP_BAND_START + corner]
+    target = (1.0 if d_state > 0.0 else -1.0) - at(tb, start + SUSP_BAND_START + corner)
     gap = target - state
     if gap * d_state <= 0.0:
         return target
