@@ -87,6 +87,7 @@
     unsprung_cg_height_front: 0.0  # height above the ground of the front unsprung masses' CG: t
     unsprung_cg_height_rear: 0.0  # the same for the rear unsprung masses
     inclined_roll_axis: 0.0  # 1: each axle's links push the body sideways at that axle's roll centre (CarSim --extended-physics)
+    contact_scrub: 0.0  # 1: the independent wheels' contacts scrub outward with their travel (CarSim --extended-physics)
     static_toe_front: 0.0  # static toe-in of each front wheel (turns the left wheel rig
     static_toe_rear: 0.0  # static toe-in of each rear wheel
     static_camber_front: 0.0  # static camber of each front wheel against the body (top 

@@ -9,6 +9,7 @@ Each term is 0 (off) by default, so the paper's vehicle is unchanged (test_paper
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -23,6 +24,7 @@ from vehicle_roll_sim.physics.layout import (
     CH_LATERAL_ACCELERATION,
     CH_LATERAL_FORCE,
     CH_NORMAL_FORCE,
+    CH_SLIP_ANGLE,
     HEAVE_RATE,
     IN_TARGET_SPEED,
     LATERAL_SPEED,
@@ -289,3 +291,40 @@ def test_carsim_import_inclines_the_roll_axis_between_its_roll_centres() -> None
     assert inputs  # the roll centres' keywords
     basic = read_vehicle_parameters(CCLASS / "LastRun_echo.par")
     assert "inclined_roll_axis" not in basic.parameters
+
+
+def test_scrub_the_contact_moves_outward_with_the_wheels_travel() -> None:
+    """With suspension tables (an extended vehicle) the links move each contact outward by
+    (2 h_rc / track + migration) per unit jounce, so a wheel travelling against the body's
+    heave and pitch slips sideways: alpha = -atan(+-ratio z_u' / u) (+ left). The body's own
+    roll about the roll centre leaves the contacts in place, and the paper's vehicle (no
+    tables) has no scrub."""
+    base = VehicleParameters(roll_centre_height_front=0.05, roll_centre_height_rear=0.12,
+                             contact_scrub=1.0)
+    zero = Curve.from_arrays([-0.1, 0.1], [0.0, 0.0])
+    extended = base.with_suspension_tables(SuspensionTables(roll_centre=(zero,) * 4))
+    wheel_rates = np.array([0.3, 0.3, -0.2, 0.1])
+    x = _state(base)
+    x[UNSPRUNG_VELOCITY:UNSPRUNG_VELOCITY + 4] = wheel_rates
+    _, ch = _evaluate(extended, x)
+    ratios = np.array([2 * 0.05 / base.track_front] * 2 + [2 * 0.12 / base.track_rear] * 2)
+    outward = np.array([1.0, -1.0, 1.0, -1.0])  # +y for the left wheels
+    expected = -np.arctan(outward * ratios * wheel_rates / SPEED)
+    assert ch[CH_SLIP_ANGLE:CH_SLIP_ANGLE + 4] == pytest.approx(expected, rel=1e-12)
+    # the body heaving with the wheels: no travel, no scrub
+    x[HEAVE_RATE] = 0.3
+    x[UNSPRUNG_VELOCITY:UNSPRUNG_VELOCITY + 4] = 0.3
+    _, ch = _evaluate(extended, x)
+    assert ch[CH_SLIP_ANGLE:CH_SLIP_ANGLE + 4] == pytest.approx(np.zeros(4), abs=1e-15)
+    # the body rolling about the roll axis over wheels standing still: no scrub
+    x = _state(base)
+    x[ROLL_RATE] = 0.5
+    _, ch = _evaluate(extended, x)
+    assert ch[CH_SLIP_ANGLE:CH_SLIP_ANGLE + 4] == pytest.approx(np.zeros(4), abs=1e-15)
+    # without the option (the paper's vehicle), or without tables: no scrub
+    x[UNSPRUNG_VELOCITY:UNSPRUNG_VELOCITY + 4] = wheel_rates
+    x[ROLL_RATE] = 0.0
+    off = dataclasses.replace(base, contact_scrub=0.0)
+    for vehicle in (base, off.with_suspension_tables(SuspensionTables(roll_centre=(zero,) * 4))):
+        _, ch = _evaluate(vehicle, x)
+        assert ch[CH_SLIP_ANGLE:CH_SLIP_ANGLE + 4] == pytest.approx(np.zeros(4), abs=1e-15)

@@ -234,6 +234,10 @@ def _inertias_about_the_model_axes(r: Reduction) -> None:
         r.put("inclined_roll_axis", 1.0, inputs, "on: each axle's lateral force reaches the "
               f"body at its own roll centre ({rc_f:.4g} m front, {rc_r:.4g} m rear: the roll "
               "axis inclined between them)", "1")
+        if not (params.get("solid_axle_front", 0.0) > 0.5
+                and params.get("solid_axle_rear", 0.0) > 0.5):
+            r.put("contact_scrub", 1.0, inputs, "on: an independent wheel's contact moves "
+                  "outward by 2 h_rc / track (+ the migration) per unit of its travel", "1")
 
 
 def read_vehicle_parameters(path: Path | str, *, extended: bool = False) -> CarsimVehicle:

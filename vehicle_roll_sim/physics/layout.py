@@ -181,7 +181,9 @@ K_STATIC_CAMBER = 79
 #: 1: the links' lateral forces reach the body at each axle's own roll centre (the roll axis
 #: inclined between them), 0: all at the roll axis under the CG (the paper's model)
 K_INCLINED_ROLL_AXIS = 81
-K_TYRE = 82  # Magic Formula tyre block
+#: 1: an independent wheel's contact scrubs outward with its travel (contact_scrub)
+K_CONTACT_SCRUB = 82
+K_TYRE = 83  # Magic Formula tyre block
 N_COEFFICIENTS = K_TYRE + N_TYRE_COEFFICIENTS
 #: A table-tyre vehicle's table block (tyre_table.TyreTables.packed) follows at N_COEFFICIENTS.
 K_TYRE_TABLE = N_COEFFICIENTS

@@ -110,6 +110,7 @@ from vehicle_roll_sim.physics.layout import (
     K_CAMBER_THRUST,
     K_CG_HEIGHT,
     K_CONTACT_LEAN,
+    K_CONTACT_SCRUB,
     K_CORNER_X,
     K_CORNER_Y,
     K_DAMPER,
@@ -282,6 +283,7 @@ def coefficients(params: VehicleParameters) -> np.ndarray:
     kc[K_STATIC_TOE:K_STATIC_TOE + 2] = (p.static_toe_front, p.static_toe_rear)
     kc[K_STATIC_CAMBER:K_STATIC_CAMBER + 2] = (p.static_camber_front, p.static_camber_rear)
     kc[K_INCLINED_ROLL_AXIS] = p.inclined_roll_axis
+    kc[K_CONTACT_SCRUB] = p.contact_scrub
     if p.tyre_tables is not None:
         kc[K_TYRE_MODEL] = 1.0
         kc = np.concatenate([kc, p.tyre_tables.packed()])
@@ -448,6 +450,14 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
             sd = 0.0
         vx_c = u - yi * r
         vy_c = v + xi * r
+        if susp > 0 and kc[K_CONTACT_SCRUB] > 0.5 and kc[K_SOLID_FRONT + axle] < 0.5:
+            # scrub: the links move the contact outward by (2 h_rc / track + migration) per
+            # unit jounce; the body's own roll about the roll centre leaves the contact in
+            # place, so the wheel's travel against the body's heave and pitch moves it
+            scrub_rate = ((2.0 * kc[K_ROLL_CENTRE_FRONT + axle] / kc[K_TRACK_FRONT + axle]
+                           + roll_centre_migration(kc, susp, i, jounce))
+                          * (zud - zd + xi * thetad))
+            vy_c += scrub_rate if left else -scrub_rate
         v_long = vx_c * cd + vy_c * sd
         v_lat = -vx_c * sd + vy_c * cd
         v_den = abs(v_long)

@@ -277,6 +277,15 @@ class VehicleParameters:
                                    "the roll axis under the CG (the paper's model)", 0.0, 1.0,
                                    carsim="roll centres (SUSP_LAT, CAMBER; SUSP_Y_AXLE_ROLL)",
                                    source="physics option (imported CarSim vehicles set 1)")
+    contact_scrub: float = _p(0.0, "1", "1: the links move each independent wheel's "
+                              "contact outward by 2 h_rc / track (+ the roll-centre migration) "
+                              "per unit of its travel against the body's heave and pitch, a "
+                              "lateral slip velocity at the contact (the scrub; the body's "
+                              "roll about the roll centre leaves the contacts in place; "
+                              "14-DOF with suspension tables, not solid axles); 0: none (the "
+                              "paper's model)", 0.0, 1.0,
+                              carsim="roll centres (SUSP_LAT, CAMBER)",
+                              source="physics option (imported CarSim vehicles set 1)")
     static_toe_front: float = _p(0.0, "rad", "static toe-in of each front wheel (turns the "
                                  "left wheel right and the right wheel left); applied only "
                                  "where the front wheel angle comes from the steering wheel "
