@@ -271,5 +271,7 @@ def test_cclass_roll_mode_as_the_readme_says(tmp_path: Path,
     assert len(lagged) == 4
     assert np.all(np.linalg.eigvals(extended.system.a).real < 0.0)
     assert find_mode(extended.modes, "yaw/sideslip").natural_frequency_hz > 0.5
-    assert extended.roll.natural_frequency_hz == pytest.approx(5.305, abs=0.0005)
-    assert extended.roll.damping_ratio == pytest.approx(0.349, abs=0.0005)
+    # session 6's inclined roll axis and contact scrub couple the tyres' lateral forces
+    # into the roll mode (5.305 Hz, zeta 0.349 before them)
+    assert extended.roll.natural_frequency_hz == pytest.approx(5.318, abs=0.0005)
+    assert extended.roll.damping_ratio == pytest.approx(0.355, abs=0.0005)
