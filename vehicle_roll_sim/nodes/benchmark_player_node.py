@@ -58,7 +58,7 @@ from vehicle_roll_sim.msg_types import stamp_of
 from vehicle_roll_sim.nodes import codec
 from vehicle_roll_sim.nodes import parameters as prm
 from vehicle_roll_sim.nodes.publishing import publish_reliably
-from vehicle_roll_sim.nodes.spin import run_node, spin_events
+from vehicle_roll_sim.nodes.spin import run_node, spin_lockstep
 from vehicle_roll_sim_msgs.msg import DriverInput, RoadInput, RollState
 
 NODE_NAME = "benchmark_player_node"
@@ -418,7 +418,7 @@ class _LockstepPass:
 
 def main(args: list[str] | None = None) -> None:
     # the events executor: a lockstep replay's round trip is the wait set's cost otherwise
-    run_node(NODE_NAME, BenchmarkPlayer, args=args, run=spin_events,
+    run_node(NODE_NAME, BenchmarkPlayer, args=args, run=spin_lockstep,
              synchronous_publishing=True)
 
 

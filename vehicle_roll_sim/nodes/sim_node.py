@@ -95,7 +95,7 @@ from vehicle_roll_sim.nodes.lockstep import LockstepPairing
 from vehicle_roll_sim.nodes.pacer import Pacer, RealtimeRun
 from vehicle_roll_sim.nodes.publishing import publish_reliably
 from vehicle_roll_sim.nodes.sim_io import SimOutput, Values
-from vehicle_roll_sim.nodes.spin import refuse_duplicate_name, run_node, spin, spin_events
+from vehicle_roll_sim.nodes.spin import refuse_duplicate_name, run_node, spin, spin_lockstep
 from vehicle_roll_sim.physics.engine import (
     DEFAULT_DT,
     MAX_DT,
@@ -565,7 +565,7 @@ def _run(node: SimNode) -> int:
     if node.realtime:
         spin(node, MultiThreadedExecutor(2, context=node.context))
     else:  # lockstep: one message per round trip, the events executor's strength
-        spin_events(node)
+        spin_lockstep(node)
     return 1 if node.pacer_error is not None else 0
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import faulthandler
+import importlib.metadata
 import os
 import signal
 import sys
@@ -83,6 +84,27 @@ def spin_events(node: Node) -> int:
     finally:
         executor.shutdown()
     return 0
+
+
+#: the oldest rclpy whose EventsExecutor :func:`spin_lockstep` uses: Jazzy's (rclpy 7)
+#: lost a roll_state sample in about one lockstep replay in four here (session 6)
+EVENTS_EXECUTOR_MIN_RCLPY = 8
+
+
+def events_executor_reliable() -> bool:
+    """Whether this rclpy's EventsExecutor is the one to use (Kilted's and later): by the
+    rclpy distribution's version, else by ``ROS_DISTRO`` (a source or apt install)."""
+    try:
+        major = int(importlib.metadata.version("rclpy").split(".")[0])
+    except (importlib.metadata.PackageNotFoundError, ValueError):
+        return os.environ.get("ROS_DISTRO", "") not in ("", "humble", "iron", "jazzy")
+    return major >= EVENTS_EXECUTOR_MIN_RCLPY
+
+
+def spin_lockstep(node: Node) -> int:
+    """Spin a node whose work is one message per round trip (sim_node's lockstep mode,
+    the player): :func:`spin_events` where that executor is reliable, else :func:`spin`."""
+    return spin_events(node) if events_executor_reliable() else spin(node)
 
 
 def duplicate_name_problem(node: Node) -> str:
