@@ -69,11 +69,11 @@ def spin(node: Node, executor: Executor | None = None) -> int:
 
 
 def spin_events(node: Node) -> int:
-    """Spin ``node`` on rclpy's EventsExecutor (``rclpy.experimental``, Jazzy and Kilted)
-    until Ctrl-C or a shutdown; 0. It reacts to each DDS event instead of building a wait
-    set over every entity of the node for every message, which the default executor does
-    (37 % of sim_node's CPU in a lockstep replay). ``spin_once`` with a timeout, not
-    ``spin``: the loop sees the context go down."""
+    """Spin ``node`` on rclpy's EventsExecutor (``rclpy.experimental``; used from Kilted on,
+    see :func:`spin_lockstep`) until Ctrl-C or a shutdown; 0. It reacts to each DDS event
+    instead of building a wait set over every entity of the node for every message, which
+    the default executor does (37 % of sim_node's CPU in a lockstep replay). ``spin_once``
+    with a timeout, not ``spin``: the loop sees the context go down."""
     executor = EventsExecutor(context=node.context)
     executor.add_node(node)
     try:
