@@ -88,6 +88,10 @@
     unsprung_cg_height_rear: 0.0  # the same for the rear unsprung masses
     inclined_roll_axis: 0.0  # 1: each axle's links push the body sideways at that axle's roll centre (CarSim --extended-physics)
     contact_scrub: 0.0  # 1: the independent wheels' contacts scrub outward with their travel (CarSim --extended-physics)
+    wheel_advance_front: 0.0  # anti-squat/anti-dive: forward travel of a front wheel centre per unit jounce (CarSim SUSP_X)
+    wheel_advance_rear: 0.0  # the same, rear
+    wheel_dive_front: 0.0  # front wheel carrier's pitch per unit jounce: brake forces act along the contact's path (CarSim SUSP_DIVE)
+    wheel_dive_rear: 0.0  # the same, rear
     static_toe_front: 0.0  # static toe-in of each front wheel (turns the left wheel rig
     static_toe_rear: 0.0  # static toe-in of each rear wheel
     static_camber_front: 0.0  # static camber of each front wheel against the body (top 

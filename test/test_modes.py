@@ -272,6 +272,7 @@ def test_cclass_roll_mode_as_the_readme_says(tmp_path: Path,
     assert np.all(np.linalg.eigvals(extended.system.a).real < 0.0)
     assert find_mode(extended.modes, "yaw/sideslip").natural_frequency_hz > 0.5
     # session 6's inclined roll axis and contact scrub couple the tyres' lateral forces
-    # into the roll mode (5.305 Hz, zeta 0.349 before them)
-    assert extended.roll.natural_frequency_hz == pytest.approx(5.318, abs=0.0005)
+    # into the roll mode (5.305 Hz, zeta 0.349 before them); session 7's anti-squat and
+    # anti-dive levers couple the tyres' longitudinal forces into it (5.3184 before them)
+    assert extended.roll.natural_frequency_hz == pytest.approx(5.3186, abs=0.0001)
     assert extended.roll.damping_ratio == pytest.approx(0.355, abs=0.0005)

@@ -191,6 +191,12 @@ def test_carsim_kinematics_and_aero_rules_on_the_c_class() -> None:
     # CAMBER(2,s): 0.25676, 0, -0.266403 deg
     assert p["camber_jounce_rear"] == pytest.approx(
         math.radians((-0.266403 - 0.25676) / 20.0) * 1000.0, rel=1e-9)
+    # SUSP_X(2,s): -0.202151, 0, 0.428603 mm at -10, 0, +10 mm; SUSP_DIVE(1,s): 0.041971,
+    # 0, -0.042617 deg (the anti-squat and anti-dive levers); the rear dive is a coefficient 0
+    assert p["wheel_advance_rear"] == pytest.approx((0.428603 + 0.202151) / 20.0, rel=1e-9)
+    assert p["wheel_dive_front"] == pytest.approx(
+        math.radians((-0.042617 - 0.041971) / 20.0) * 1000.0, rel=1e-9)
+    assert p["wheel_dive_rear"] == 0.0
     # KGAMMA: about -62 N/deg at 6374 N, nearly linear in load
     assert p["tyre_camber_stiffness"] == pytest.approx(62.0 / 6374.3225 * 180 / math.pi,
                                                        rel=0.01)
@@ -200,8 +206,8 @@ def test_carsim_kinematics_and_aero_rules_on_the_c_class() -> None:
     assert p["drag_area"] == pytest.approx(2.2 * 0.3, rel=1e-9)
     assert "solid_axle_front" not in p and "solid_axle_rear" not in p
     default = read_vehicle_parameters(CCLASS / "LastRun_echo.par")
-    assert not {"toe_jounce_rear", "lift_area_front", "tyre_camber_stiffness"} & set(
-        default.parameters)
+    assert not {"toe_jounce_rear", "lift_area_front", "tyre_camber_stiffness",
+                "wheel_advance_rear", "wheel_dive_front"} & set(default.parameters)
 
 
 def test_carsim_static_alignment_of_the_hybrid() -> None:

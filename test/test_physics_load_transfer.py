@@ -116,9 +116,15 @@ def test_unsprung_inertia_moves_load_at_its_cg_height() -> None:
         left, right = UNSPRUNG_VELOCITY + 2 * axle, UNSPRUNG_VELOCITY + 2 * axle + 1
         assert (acc1[left] - acc0[left]) * m_u == pytest.approx(transfer, rel=1e-9)
         assert (acc1[right] - acc0[right]) * m_u == pytest.approx(-transfer, rel=1e-9)
-    # the body's own equations do not see it
-    for k in (ROLL_RATE, HEAVE_RATE, PITCH_RATE):
+    # the body's roll and heave do not see it; its pitch sees the longitudinal inertia of the
+    # unsprung masses at their height, m_u a_x h_u (the state's tyres decelerate it)
+    for k in (ROLL_RATE, HEAVE_RATE):
         assert acc1[k] == acc0[k]
+    a_x = acc0[LONGITUDINAL_SPEED] - x[LATERAL_SPEED] * x[YAW_RATE]
+    assert abs(a_x) > 0.1
+    moment = 2.0 * (base.unsprung_mass_front * 0.31 + base.unsprung_mass_rear * 0.29) * a_x
+    assert (acc1[PITCH_RATE] - acc0[PITCH_RATE]) * base.pitch_inertia == pytest.approx(
+        -moment, rel=1e-9)
 
 
 def test_roll_centre_migration_is_each_wheels_own_jacking_force() -> None:

@@ -4,7 +4,8 @@ spring rates, the tyre stiffness, the CG height and the pitch inertia.
 
 The model's pitch equation (model14.py): ``I_yy theta'' = -sum x_i F_s,i - m_s h_cg a_x
 + m_s g h_cg sin(theta)``, theta > 0 nose down (layout.PITCH_ANGLE), corner i at x_i moving by
-``z - x_i theta``; no anti-dive or anti-squat geometry (README "Limits").
+``z - x_i theta``; with anti-squat and anti-dive levers (``wheel_advance``, ``wheel_dive``)
+and the unsprung masses' longitudinal inertia at their CG height where set.
 """
 
 from __future__ import annotations
@@ -131,3 +132,82 @@ def test_pitch_natural_frequency() -> None:
     quasi_static = math.sqrt((4 * a * a * k_series - m_s * GRAVITY * h) / inertia) / (2 * math.pi)
     assert f_pitch == pytest.approx(quasi_static, rel=5e-3)
     assert 0.8 < f_pitch < 2.5  # a passenger car's pitch frequency
+
+
+def _steady_acceleration(p: VehicleParameters, torque: float) -> tuple[object, np.ndarray, float]:
+    """The straight run of test_steady_pitch_per_longitudinal_acceleration: the result, the
+    late samples' mask and dt."""
+    dt = 2e-3
+    t = np.arange(0.0, 10.0 + dt / 2, dt)
+    ramp = 0.5 * (1.0 - np.cos(np.pi * np.clip(t / 1.0, 0.0, 1.0)))
+    inputs = InputSeries.build(t, target_speed=35.0 if torque < 0 else 10.0,
+                               drive_torque=torque * ramp)
+    return simulate(p, inputs), t > 9.0, dt
+
+
+@pytest.mark.parametrize("torque", [-800.0, 800.0])
+def test_anti_squat_and_anti_dive_carry_the_force_times_the_lever(torque: float) -> None:
+    """The links guide each wheel along its path: a wheel centre moving forward by
+    ``wheel_advance`` per unit jounce (the contact by ``wheel_advance - R wheel_dive`` when
+    the carrier reacts a brake torque) turns the tyre's longitudinal force (less the wheel's
+    own inertia, at its centre) into a vertical pair: ``anti = Fx lever - m_u a_x advance``
+    down on the wheel, up on the body. Each wheel's equilibrium then reads ``F_spring =
+    Fz - Fz_static + anti``: the springs give ``anti`` less (their deflection changes by
+    ``(anti + dFz) / k``), and the tyre loads change only by the smaller pitch's gravity
+    moment, ``m_s h_cg g d(theta) / L`` at the front axle (the CG's load transfer, whatever
+    carries it). Levers of CarSim's sign: the rear wheel centres move back in jounce
+    (anti-squat under the rear drive here, drive_front_share 0), the front carriers pitch
+    bottom forward (anti-dive under braking). Both runs settle as in
+    test_steady_pitch_per_longitudinal_acceleration, hence rel 1e-3 on the balance."""
+    base = PARAMS.replace(drag_area=0.0, drive_front_share=0.0)
+    advance = np.array([0.01, 0.01, -0.15, -0.15])
+    dive = np.array([-0.08, -0.08, 0.03, 0.03])
+    anti_params = base.replace(wheel_advance_front=0.01, wheel_advance_rear=-0.15,
+                               wheel_dive_front=-0.08, wheel_dive_rear=0.03)
+    plain, late, dt = _steady_acceleration(base, torque)
+    lifted, _, _ = _steady_acceleration(anti_params, torque)
+    a_x = np.gradient(lifted.channel("longitudinal_speed"), dt)[late]
+    fx = lifted.wheel("longitudinal_force")[late]
+    lever = advance - (base.wheel_radius * dive if torque < 0 else 0.0)
+    m_u = np.array([base.unsprung_mass_front] * 2 + [base.unsprung_mass_rear] * 2)
+    k = np.array([base.spring_stiffness_fl, base.spring_stiffness_fr, base.spring_stiffness_rl,
+                  base.spring_stiffness_rr])
+    anti = fx * lever - m_u * a_x[:, None] * advance
+    d_fz = lifted.wheel("normal_force")[late] - plain.wheel("normal_force")[late]
+    d_spring = k * (lifted.wheel("suspension_deflection")[late]
+                    - plain.wheel("suspension_deflection")[late])
+    loaded = [0, 1] if torque < 0 else [2, 3]  # the end whose springs the transfer loads
+    assert np.min(np.abs(anti[:, loaded])) > 20.0  # a lever that matters (N)
+    np.testing.assert_allclose(d_spring, anti + d_fz, rtol=0,
+                               atol=1e-3 * np.max(np.abs(anti)))
+    d_pitch = lifted.channel("pitch_angle")[late] - plain.channel("pitch_angle")[late]
+    np.testing.assert_allclose(d_fz[:, 0] + d_fz[:, 1], base.sprung_mass * base.cg_height
+                               * GRAVITY * d_pitch / base.wheelbase, rtol=1e-2, atol=1e-3)
+    # less dive under braking, less squat under drive: the loaded end's springs give less
+    squat = np.mean(plain.wheel("suspension_deflection")[late][:, loaded])
+    assert squat > 0.0
+    assert 0.0 < np.mean(lifted.wheel("suspension_deflection")[late][:, loaded]) < squat
+    assert abs(np.mean(lifted.channel("pitch_angle")[late])) < abs(
+        np.mean(plain.channel("pitch_angle")[late]))
+
+
+@pytest.mark.parametrize("torque", [-800.0, 800.0])
+def test_unsprung_masses_longitudinal_inertia_transfers_load(torque: float) -> None:
+    """With the unsprung masses' CG height h_u set (a CarSim import sets H_WC), their
+    longitudinal inertia acts there and the links carry its moment to the body as the sprung
+    mass's own: the steady pitch gradient and the front axle's load transfer take
+    ``m_s h_cg + sum m_u h_u`` where the paper's model has ``m_s h_cg``."""
+    p = PARAMS.replace(drag_area=0.0, unsprung_cg_height_front=0.30,
+                       unsprung_cg_height_rear=0.32)
+    result, late, dt = _steady_acceleration(p, torque)
+    a_x = np.gradient(result.channel("longitudinal_speed"), dt)[late]
+    pitch = result.channel("pitch_angle")[late]
+    moment = (p.sprung_mass * p.cg_height + 2 * p.unsprung_mass_front * 0.30
+              + 2 * p.unsprung_mass_rear * 0.32)
+    gradient = steady_pitch_gradient(p) * moment / (p.sprung_mass * p.cg_height)
+    np.testing.assert_allclose(pitch / a_x, gradient, rtol=1e-4)
+    fz = result.wheel("normal_force")[late]
+    static_front = (p.sprung_mass * GRAVITY * p.cg_to_rear_axle / p.wheelbase / 2
+                    + p.unsprung_mass_front * GRAVITY)
+    transfer = (p.sprung_mass * p.cg_height * GRAVITY * pitch - moment * a_x) / p.wheelbase
+    np.testing.assert_allclose(fz[:, 0] + fz[:, 1] - 2 * static_front, transfer, rtol=1e-4)

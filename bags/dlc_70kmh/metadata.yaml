@@ -30,11 +30,13 @@ rosbag2_bagfile_information:
       0.0, "spring_track_front": 0.0, "spring_track_rear": 0.0, "damper_track_front":
       0.0, "damper_track_rear": 0.0, "contact_lean_radius": 0.0, "unsprung_cg_height_front":
       0.0, "unsprung_cg_height_rear": 0.0, "inclined_roll_axis": 0.0, "contact_scrub":
-      0.0, "static_toe_front": 0.0, "static_toe_rear": 0.0, "static_camber_front":
-      0.0, "static_camber_rear": 0.0, "steer_compliance_fy_front": 0.0, "steer_compliance_fy_rear":
-      0.0, "steer_compliance_mz_front": 0.0, "steer_compliance_mz_rear": 0.0, "camber_compliance_fy_front":
-      0.0, "camber_compliance_fy_rear": 0.0, "lateral_compliance_front": 0.0, "lateral_compliance_rear":
-      0.0, "lift_area_front": 0.0, "lift_area_rear": 0.0}'
+      0.0, "wheel_advance_front": 0.0, "wheel_advance_rear": 0.0, "wheel_dive_front":
+      0.0, "wheel_dive_rear": 0.0, "static_toe_front": 0.0, "static_toe_rear": 0.0,
+      "static_camber_front": 0.0, "static_camber_rear": 0.0, "steer_compliance_fy_front":
+      0.0, "steer_compliance_fy_rear": 0.0, "steer_compliance_mz_front": 0.0, "steer_compliance_mz_rear":
+      0.0, "camber_compliance_fy_front": 0.0, "camber_compliance_fy_rear": 0.0, "lateral_compliance_front":
+      0.0, "lateral_compliance_rear": 0.0, "lift_area_front": 0.0, "lift_area_rear":
+      0.0}'
   duration:
     nanoseconds: 10000000000
   files:

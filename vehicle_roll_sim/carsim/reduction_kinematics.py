@@ -7,7 +7,10 @@ Rules (``docs/carsim.md`` states them with the others):
   centre), mean of left and right; times ``TOE_GAIN``, over ``JNC_SCALE_TOE``.
 * ``camber_jounce_<axle>``: the same for ``CAMBER(a,s)`` (camber against the body, > 0 top
   outward).
-* Both for independent suspensions only (a solid axle's wheels steer and lean with the axle:
+* ``wheel_advance_<axle>``, ``wheel_dive_<axle>``: the same for ``SUSP_X(a,s)`` (the wheel
+  centre's forward travel, m/m) and ``SUSP_DIVE(a,s)`` (the carrier's pitch, rad/m): the
+  anti-squat and anti-dive levers of the tyres' longitudinal forces.
+* All four for independent suspensions only (a solid axle's wheels steer and lean with the axle:
   left out; ``solid_axle_<axle> = 1`` instead, where ``L_SPRINGS`` or ``M_US_AXLE`` is given).
 * ``tyre_camber_stiffness``: ``-KGAMMA(Fz) / Fz`` (CarSim's camber thrust coefficient, N per
   deg of inclination, < 0: the force points to the side the top leans), the least-squares
@@ -42,10 +45,14 @@ from vehicle_roll_sim.carsim.reduction_quantities import (
     Reduction,
     attempt,
 )
-from vehicle_roll_sim.carsim.units import ANGLE, LENGTH
+from vehicle_roll_sim.carsim.units import ANGLE, LENGTH, Dimension
 from vehicle_roll_sim.errors import CarsimError
 
-_KINEMATICS = (("toe", "TOE", "toe-in"), ("camber", "CAMBER", "camber (top outward)"))
+_KINEMATICS = (("toe_jounce", "TOE", "toe-in", ANGLE, "rad/m"),
+               ("camber_jounce", "CAMBER", "camber (top outward)", ANGLE, "rad/m"),
+               ("wheel_advance", "SUSP_X", "forward travel of the wheel centre", LENGTH, "m/m"),
+               ("wheel_dive", "SUSP_DIVE", "the wheel carrier's pitch (dive)", ANGLE,
+                "rad/m"))
 
 
 def suspension_kinematics(r: Reduction) -> None:
@@ -56,8 +63,8 @@ def suspension_kinematics(r: Reduction) -> None:
             r.put(f"solid_axle_{axle_name}", 1.0, [],
                   f"1: a solid axle {axle} (L_SPRINGS or M_US_AXLE({axle}) present); its wheels "
                   "lean with the axle", "1")
-        for ours, family, what in _KINEMATICS:
-            attempt(_jounce_slope, r, f"{ours}_jounce_{axle_name}", family, what, axle)
+        for ours, family, what, y_dim, unit in _KINEMATICS:
+            attempt(_jounce_slope, r, f"{ours}_{axle_name}", family, what, axle, y_dim, unit)
     attempt(_camber_stiffness, r)
     attempt(_contact_lean, r)
     for axle_name, axle in AXLES:
@@ -109,20 +116,21 @@ def solid_axle(r: Reduction, axle: int) -> bool:
     return r.par.get("L_SPRINGS", axle) is not None or r.par.get("M_US_AXLE", axle) is not None
 
 
-def _jounce_slope(r: Reduction, name: str, family: str, what: str, axle: int) -> None:
+def _jounce_slope(r: Reduction, name: str, family: str, what: str, axle: int,
+                  y_dim: Dimension, unit: str) -> None:
     if solid_axle(r, axle):
         raise Missing("solid axle")
     slopes: list[float] = []
     inputs: list[dict[str, Any]] = []
     rule = ""
     for side in (1, 2):
-        quantity, rule = r.reducer.function_slope(family, (axle, side), LENGTH, ANGLE,
+        quantity, rule = r.reducer.function_slope(family, (axle, side), LENGTH, y_dim,
                                                   KINEMATICS_SLOPE)
         slopes.append(quantity.value)
         inputs.extend(quantity.inputs)
     r.put(name, mean(slopes), inputs,
           f"{what} per unit jounce: slope of {family}({axle},1|2) at design [{rule}; window "
-          f"+-{KINEMATICS_WINDOW * 1000:g} mm], mean of left and right", "rad/m")
+          f"+-{KINEMATICS_WINDOW * 1000:g} mm], mean of left and right", unit)
 
 
 def _camber_stiffness(r: Reduction) -> None:

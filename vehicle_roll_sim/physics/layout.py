@@ -183,7 +183,11 @@ K_STATIC_CAMBER = 79
 K_INCLINED_ROLL_AXIS = 81
 #: 1: an independent wheel's contact scrubs outward with its travel (contact_scrub)
 K_CONTACT_SCRUB = 82
-K_TYRE = 83  # Magic Formula tyre block
+#: 2 (front, rear) each: a wheel centre's forward travel per unit jounce (m/m) and its
+#: carrier's pitch per unit jounce (rad/m): the anti-squat and anti-dive lever of Fx
+K_WHEEL_ADVANCE = 83
+K_WHEEL_DIVE = 85
+K_TYRE = 87  # Magic Formula tyre block
 N_COEFFICIENTS = K_TYRE + N_TYRE_COEFFICIENTS
 #: A table-tyre vehicle's table block (tyre_table.TyreTables.packed) follows at N_COEFFICIENTS.
 K_TYRE_TABLE = N_COEFFICIENTS

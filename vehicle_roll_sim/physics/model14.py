@@ -154,6 +154,8 @@ from vehicle_roll_sim.physics.layout import (
     K_TYRE_TABLE,
     K_UNSPRUNG_CG_HEIGHT,
     K_UNSPRUNG_MASS,
+    K_WHEEL_ADVANCE,
+    K_WHEEL_DIVE,
     K_WHEEL_INERTIA,
     K_WHEEL_RADIUS,
     K_YAW_INERTIA,
@@ -284,6 +286,8 @@ def coefficients(params: VehicleParameters) -> np.ndarray:
     kc[K_STATIC_CAMBER:K_STATIC_CAMBER + 2] = (p.static_camber_front, p.static_camber_rear)
     kc[K_INCLINED_ROLL_AXIS] = p.inclined_roll_axis
     kc[K_CONTACT_SCRUB] = p.contact_scrub
+    kc[K_WHEEL_ADVANCE:K_WHEEL_ADVANCE + 2] = (p.wheel_advance_front, p.wheel_advance_rear)
+    kc[K_WHEEL_DIVE:K_WHEEL_DIVE + 2] = (p.wheel_dive_front, p.wheel_dive_rear)
     if p.tyre_tables is not None:
         kc[K_TYRE_MODEL] = 1.0
         kc = np.concatenate([kc, p.tyre_tables.packed()])
@@ -761,6 +765,22 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
             heave_force -= jack
             roll_moment -= yi * jack
             pitch_moment += xi * jack
+        advance = kc[K_WHEEL_ADVANCE + axle]
+        if torque < 0.0:
+            # a brake force's torque is reacted by the carrier: it acts along the path of
+            # the contact, which the carrier's pitch moves back by the radius times it
+            advance -= radius * kc[K_WHEEL_DIVE + axle]
+        if advance != 0.0:
+            # anti-squat / anti-dive: the links guide the wheel along its path, so the
+            # tyre's longitudinal force does work Fx advance per unit jounce: a force on the
+            # wheel, the opposite one on the body at its corner
+            # (and the wheel's own inertia, at its centre, on the centre's path)
+            anti = (wheel_fx[i] * advance
+                    - kc[K_UNSPRUNG_MASS + i] * a_x * kc[K_WHEEL_ADVANCE + axle])
+            link_force += anti
+            heave_force -= anti
+            roll_moment -= yi * anti
+            pitch_moment += xi * anti
         tyre_force = ch[CH_NORMAL_FORCE + i] - kc[K_STATIC_LOAD + i]
         acc[UNSPRUNG_VELOCITY + i] = ((tyre_force - f_wheel + bar_force + link_force)
                                       / kc[K_UNSPRUNG_MASS + i])
@@ -774,6 +794,13 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         lift_r = kc[K_LIFT_REAR] * u * u
         heave_force += lift_f + lift_r
         pitch_moment += -kc[K_CORNER_X] * lift_f - kc[K_CORNER_X + 2] * lift_r
+    if kc[K_UNSPRUNG_CG_HEIGHT] != 0.0 or kc[K_UNSPRUNG_CG_HEIGHT + 1] != 0.0:
+        # the unsprung masses' longitudinal inertia acts at their CG height, and the links
+        # carry its moment about the ground to the body (as the sprung mass's own)
+        pitch_moment -= ((kc[K_UNSPRUNG_MASS] + kc[K_UNSPRUNG_MASS + 1])
+                         * kc[K_UNSPRUNG_CG_HEIGHT]
+                         + (kc[K_UNSPRUNG_MASS + 2] + kc[K_UNSPRUNG_MASS + 3])
+                         * kc[K_UNSPRUNG_CG_HEIGHT + 1]) * a_x
     h = kc[K_ROLL_ARM]
     h_cg = kc[K_CG_HEIGHT]
     acc[HEAVE_RATE] = heave_force / m_s

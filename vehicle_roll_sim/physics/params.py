@@ -286,6 +286,24 @@ class VehicleParameters:
                               "paper's model)", 0.0, 1.0,
                               carsim="roll centres (SUSP_LAT, CAMBER)",
                               source="physics option (imported CarSim vehicles set 1)")
+    wheel_advance_front: float = _p(0.0, "m/m", "anti-squat and anti-dive, front: forward "
+                                    "travel of a wheel centre per unit jounce; a drive force "
+                                    "(the torque reacted by the body through the half-shaft) "
+                                    "pushes the wheel down and the body up by Fx times minus "
+                                    "this (14-DOF; 0: the tyres' longitudinal forces reach the "
+                                    "body at the ground, the paper's model)", -1.0, 1.0,
+                                    carsim="SUSP_X(1,s) slope", source="0: none")
+    wheel_advance_rear: float = _p(0.0, "m/m", "the same for a rear wheel centre (> 0 "
+                                   "forward in jounce; CarSim's rear wheels move back: < 0, "
+                                   "anti-squat under drive)", -1.0, 1.0,
+                                   carsim="SUSP_X(2,s) slope", source="0: none")
+    wheel_dive_front: float = _p(0.0, "rad/m", "front wheel carrier's pitch per unit jounce "
+                                 "(about the lateral axis, > 0 top forward, bottom back); a "
+                                 "brake force (the torque reacted by the carrier) acts along "
+                                 "the contact's path, wheel_advance - radius x this", -20.0,
+                                 20.0, carsim="SUSP_DIVE(1,s) slope", source="0: none")
+    wheel_dive_rear: float = _p(0.0, "rad/m", "the same for a rear wheel carrier", -20.0,
+                                20.0, carsim="SUSP_DIVE(2,s) slope", source="0: none")
     static_toe_front: float = _p(0.0, "rad", "static toe-in of each front wheel (turns the "
                                  "left wheel right and the right wheel left); applied only "
                                  "where the front wheel angle comes from the steering wheel "
