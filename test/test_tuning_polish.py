@@ -133,6 +133,19 @@ def test_cli_polish_writes_both_designs(tmp_path: Path,
     assert "polish" not in json.loads(capsys.readouterr().out)
     assert not (out / "polished.yaml").exists() and not (out / "polish.json").exists()
     assert "polish" not in json.loads((out / "summary.json").read_text())
+    # the --polish flag polishes a config without the key (its default settings)
+    assert cli.main(["tune", "--config", str(plain), "--out", str(out), "--json",
+                     "--generations", "1", "--polish"]) == 0
+    captured = capsys.readouterr()
+    flagged = json.loads(captured.out)["polish"]
+    assert "vrs tune: polish: f1" in captured.err
+    assert (out / "polished.yaml").is_file() and (out / "polish.json").is_file()
+    assert json.loads((out / "polish.json").read_text()) == flagged
+    assert flagged["f1_after"] <= flagged["f1_before"]
+    assert flagged["f2_after"] <= flagged["f2_before"]
+    polished = load_vehicle_file(out / "polished.yaml")
+    for name, value in flagged["after"].items():
+        assert getattr(polished, name) == pytest.approx(value, rel=1e-12)
 
 
 def test_polish_of_the_paper_objective_and_the_roll_rate_term() -> None:
