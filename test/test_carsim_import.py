@@ -170,6 +170,7 @@ def test_twist_road_uses_roll_e_and_derives_speed() -> None:
     assert provenance["channels_used"]["roll_angle"] == "Roll_E"
     assert provenance["channels_used"]["target_speed"] == "Xo,Yo"
     assert set(benchmark.metadata["derived"]) == {"roll_rate", "target_speed", "longitudinal_speed"}
+    assert "scipy.signal.savgol_filter" in provenance["notes"]["target_speed"]
     assert np.mean(benchmark.inputs.target_speed) == pytest.approx(6 / 3.6, rel=0.05)
     heights = benchmark.inputs.road_height
     assert np.max(np.abs(heights)) == pytest.approx(0.19, abs=0.01)

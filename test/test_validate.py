@@ -144,6 +144,25 @@ def test_steady_steer_rule() -> None:
     assert too_few is None
 
 
+def test_steering_rate_is_the_savgol_derivative() -> None:
+    # a 1.5 Hz steer sampled at CarSim's 40 Hz: the Savitzky-Golay rate's 95th percentile is
+    # the exact one within 0.02 % (the five-point difference: -(omega dt)^4 / 30, -0.010 %);
+    # numpy.gradient's central difference reads it 0.9 % low (sin(omega dt) / (omega dt))
+    t = np.arange(0.0, 4.0, 0.025)
+    omega = 2 * np.pi * 1.5
+    steer = np.radians(90.0) * np.sin(omega * t)
+    exact = math.degrees(float(np.percentile(np.abs(np.radians(90.0) * omega
+                                                    * np.cos(omega * t)), 95.0)))
+    assert validation.steering_rate_p95(t, steer) == pytest.approx(exact, rel=2e-4)
+    by_gradient = math.degrees(float(np.percentile(np.abs(np.gradient(steer, t)), 95.0)))
+    assert by_gradient < (1 - 0.008) * exact
+    # a time grid that is not uniform falls back to numpy.gradient
+    uneven = np.cumsum(np.r_[0.0, np.tile([0.02, 0.03], 40)])
+    rate = math.degrees(float(np.percentile(np.abs(np.gradient(uneven**2, uneven,
+                                                               edge_order=2)), 95.0)))
+    assert validation.steering_rate_p95(uneven, uneven**2) == pytest.approx(rate, rel=1e-12)
+
+
 def test_roll_is_required() -> None:
     t = np.linspace(0.0, 1.0, 10)
     with pytest.raises(ValueError, match="roll_angle"):

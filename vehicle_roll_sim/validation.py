@@ -35,6 +35,7 @@ import numpy as np
 # The CarSim importer and the vehicle file are being restructured: every import of them is
 # here, and only their public entry points are used.
 from vehicle_roll_sim.carsim import import_carsim
+from vehicle_roll_sim.derivatives import savgol_rate
 from vehicle_roll_sim.errors import CarsimError, VrsError, VrsInputError
 from vehicle_roll_sim.physics.engine import simulate
 from vehicle_roll_sim.physics.params import PARAMETER_NAMES, VehicleParameters
@@ -168,12 +169,13 @@ def fit_roll_gradient(
 
 
 def steering_rate_p95(time: np.ndarray, steering_wheel_angle: np.ndarray) -> float:
-    """95th percentile of |d(steering wheel angle)/dt|, deg/s (angle in rad)."""
+    """95th percentile of |d(steering wheel angle)/dt|, deg/s (angle in rad), the rate by
+    :func:`~vehicle_roll_sim.derivatives.savgol_rate` (Savitzky-Golay)."""
     t = np.asarray(time, dtype=np.float64)
     steer = np.asarray(steering_wheel_angle, dtype=np.float64)
     if t.size < 2:
         return 0.0
-    rate = np.gradient(steer, t)
+    rate, _ = savgol_rate(steer, t)
     return math.degrees(float(np.percentile(np.abs(rate), 95.0)))
 
 

@@ -43,6 +43,7 @@ from vehicle_roll_sim.carsim.units import (
     known_units_text,
     parse_unit,
 )
+from vehicle_roll_sim.derivatives import savgol_rate
 from vehicle_roll_sim.errors import CarsimError, ScenarioError
 from vehicle_roll_sim.series import InputSeries, RollSeries
 from vehicle_roll_sim.tyre_file import suspension_to_mapping, tables_to_mapping
@@ -381,37 +382,6 @@ class _Converter:
         return np.asarray(self.table.columns[name], dtype=np.float64) * unit.factor
 
 
-def _gradient(values: np.ndarray, time: np.ndarray) -> np.ndarray:
-    if values.size < 2:
-        return np.zeros_like(values)
-    return np.gradient(values, time, edge_order=2 if values.size >= 3 else 1)
-
-
-#: Savitzky-Golay derivative of a roll angle: a cubic fitted over this many samples. Against
-#: CarSim's own AVx (vhf_rough_road_accel, 40 Hz, 90 % of the roll rate's energy above 5 Hz)
-#: it errs by 5.8 % RMS of the peak rate, numpy.gradient by 10.0 %; 7 samples by 15.9 %.
-SAVGOL_WINDOW = 5
-SAVGOL_ORDER = 3
-
-
-def _savgol_rate(values: np.ndarray, time: np.ndarray) -> tuple[np.ndarray, str]:
-    """d(values)/dt by a Savitzky-Golay filter (``scipy.signal.savgol_filter``: a cubic
-    least-squares fit over SAVGOL_WINDOW samples, inside the fourth-order central
-    difference, polynomial fits at the ends) on a uniform time grid; ``numpy.gradient``
-    where the grid is not uniform or too short. Returns the rate and how it was found."""
-    from scipy.signal import savgol_filter
-
-    steps = np.diff(time)
-    if (values.size >= SAVGOL_WINDOW and np.all(steps > 0.0)
-            and np.ptp(steps) <= 1e-3 * steps.mean()):
-        dt = float(steps.mean())
-        rate = savgol_filter(values, SAVGOL_WINDOW, SAVGOL_ORDER, deriv=1, delta=dt,
-                             mode="interp")
-        return np.asarray(rate), (f"Savitzky-Golay gradient (scipy.signal.savgol_filter, "
-                                  f"cubic over {SAVGOL_WINDOW} samples)")
-    return _gradient(values, time), "numpy.gradient (time grid not uniform or too short)"
-
-
 def _build(
     table: ChannelTable, converter: _Converter, files: RunFiles, vs: VsFile | None
 ) -> Benchmark:
@@ -435,7 +405,7 @@ def _build(
             reference[field_name] = converter.si(channel)
             channels_used[field_name] = channel
     if "roll_rate" not in reference:
-        reference["roll_rate"], how = _savgol_rate(roll, time)
+        reference["roll_rate"], how = savgol_rate(roll, time)
         derived.append("roll_rate")
         notes["roll_rate"] = f"derived: {how} of {roll_channel} (AVx not in the file)"
 
@@ -444,16 +414,18 @@ def _build(
         speed = reference["longitudinal_speed"]
         speed_channel = "Vx"
     elif converter.has("Station"):
-        speed = _gradient(converter.si("Station"), time)
+        speed, how = savgol_rate(converter.si("Station"), time)
         speed_channel = "Station"
         derived.extend(["target_speed", "longitudinal_speed"])
-        notes["target_speed"] = "derived: d(Station)/dt (Vx not in the file)"
+        notes["target_speed"] = f"derived: d(Station)/dt, {how} (Vx not in the file)"
     else:
-        speed = np.hypot(_gradient(converter.si("Xo"), time), _gradient(converter.si("Yo"), time))
+        speed_x, how = savgol_rate(converter.si("Xo"), time)
+        speed_y, _ = savgol_rate(converter.si("Yo"), time)
+        speed = np.hypot(speed_x, speed_y)
         speed_channel = "Xo,Yo"
         derived.extend(["target_speed", "longitudinal_speed"])
         notes["target_speed"] = (
-            "derived: ground speed |d(Xo, Yo)/dt| (Vx and Station not in the file)"
+            f"derived: ground speed |d(Xo, Yo)/dt|, {how} (Vx and Station not in the file)"
         )
     if speed_channel != "Vx":
         reference["longitudinal_speed"] = speed
