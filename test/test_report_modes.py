@@ -52,12 +52,26 @@ def test_report_has_the_modes_table_bode_plots_and_polish(
     assert modes["paper Table 3"]["roll"]["damping_ratio"] == pytest.approx(
         roll.damping_ratio, rel=1e-9)
     assert f"paper Table 3 {roll.damping_ratio:.3g}" in page
+    # a separate --out gets the run's design files too, the polished design among them
+    for name in ("summary.json", "selected.yaml", "polished.yaml", "polish.json"):
+        assert (out / name).read_bytes() == (polished_run / name).read_bytes(), name
     polish = numbers["polish"]
     summary = json.loads((polished_run / "summary.json").read_text())
     assert polish == summary["polish"]
     assert polish["f1_after"] <= polish["f1_before"] == summary["f1_selected"]
     assert polish["f2_after"] <= polish["f2_before"] == summary["f2_selected"]
     if CCLASS.is_dir():
+        # the README's C-Class roll modes (test/test_modes.py pins them from the vehicle.yaml
+        # of vrs import-carsim): the basic import at 70 km/h, the extended one at 120 km/h
         carsim = numbers["modes"]["carsim"]
-        (entry,) = carsim.values()
-        assert 0.0 < entry["roll_damping_ratio"] < 1.0
+        assert set(carsim) == {f"CarSim {CCLASS.name}, basic import (.par)",
+                               f"CarSim {CCLASS.name}, extended import (.par tables)"}
+        basic = carsim[f"CarSim {CCLASS.name}, basic import (.par)"]
+        assert basic["import"] == "basic" and basic["speed_kmh"] == 70.0
+        assert basic["roll_natural_frequency_hz"] == pytest.approx(2.290, abs=5e-4)
+        assert basic["roll_damping_ratio"] == pytest.approx(0.636, abs=5e-4)
+        extended = carsim[f"CarSim {CCLASS.name}, extended import (.par tables)"]
+        assert extended["import"] == "extended" and extended["speed_kmh"] == 120.0
+        assert extended["roll_natural_frequency_hz"] == pytest.approx(5.318, abs=5e-4)
+        assert extended["roll_damping_ratio"] == pytest.approx(0.355, abs=5e-4)
+        assert "extended import (.par tables)</td><td>120</td><td>5.318</td>" in page

@@ -3,7 +3,9 @@
 * :func:`modes_section`: the 14-DOF model linearised about straight running at 70 km/h
   (:mod:`vehicle_roll_sim.analysis.modes`) for the initial design, the tuned design, the
   polished design (when the run was polished) and the paper's Table 3; each mode's natural
-  frequency and damping ratio in one table; the roll mode of each CarSim run's .par vehicle;
+  frequency and damping ratio in one table; the roll mode of each CarSim run's .par vehicle,
+  as the basic import reads it (at 70 km/h) and as the default extended import does, with
+  the .par's tyre and suspension tables (at :data:`CARSIM_EXTENDED_SPEED_KMH`, the run's);
   Bode plots (gain and phase, 0.1-5 Hz) from the steering-wheel angle to roll angle and
   lateral acceleration and from an active roll moment to roll angle.
 * :func:`polish_section`: f1 and f2 before and after ``vrs tune --polish`` and the design
@@ -30,6 +32,9 @@ from vehicle_roll_sim.analysis.modes import (
 from vehicle_roll_sim.physics.params import PARAMETER_SPECS, VehicleParameters
 
 MODES_SPEED_KMH = 70.0
+#: Speed of the extended CarSim vehicles' roll mode: the C-Class double lane change's 120
+#: km/h, at which the README gives it (the basic import's is at MODES_SPEED_KMH).
+CARSIM_EXTENDED_SPEED_KMH = 120.0
 #: The modes shown in the table, in this order (others are in report.json).
 TABLE_MODES: tuple[str, ...] = ("roll", "bounce", "pitch", "yaw/sideslip",
                                 "wheel hop front, in phase", "wheel hop front, anti-phase",
@@ -93,14 +98,34 @@ def _plot_bode(path: Path, analyses: dict[str, ModalAnalysis], pair: tuple[str, 
     plt.close(fig)
 
 
-def _carsim_vehicles(runs: Sequence[Path]) -> dict[str, VehicleParameters]:
+def _carsim_vehicles(runs: Sequence[Path]
+                     ) -> list[tuple[str, str, float, VehicleParameters]]:
+    """Each run's .par vehicle twice: the basic import (its scalar parameters, as the
+    report's CarSim section simulates it) at MODES_SPEED_KMH and the extended import (the
+    default of ``vrs import-carsim``: also the .par's tyre and suspension tables) at
+    CARSIM_EXTENDED_SPEED_KMH. Entries (label, import, speed km/h, vehicle)."""
     from vehicle_roll_sim.carsim import import_carsim
+    from vehicle_roll_sim.tyre_file import suspension_from_mapping, tables_from_mapping
 
-    vehicles = {}
+    vehicles = []
     for run in runs:
-        benchmark = import_carsim(run)
-        known = {k: v for k, v in benchmark.vehicle_parameters.items() if k in PARAMETER_SPECS}
-        vehicles[f"CarSim {run.name} (.par)"] = VehicleParameters().replace(**known)
+        for kind, extended, speed_kmh in (("basic", False, MODES_SPEED_KMH),
+                                          ("extended", True, CARSIM_EXTENDED_SPEED_KMH)):
+            benchmark = import_carsim(run, extended_physics=extended)
+            metadata = benchmark.metadata
+            known = {k: v for k, v in benchmark.vehicle_parameters.items()
+                     if k in PARAMETER_SPECS}
+            params = VehicleParameters().replace(**known)
+            source = f"{run} (.par)"
+            if metadata.get("tyre_tables"):
+                params = params.with_tyre_tables(
+                    tables_from_mapping(metadata["tyre_tables"], source=source))
+            if metadata.get("suspension_tables"):
+                params = params.with_suspension_tables(
+                    suspension_from_mapping(metadata["suspension_tables"], source=source))
+            label = (f"CarSim {run.name}, basic import (.par)" if kind == "basic"
+                     else f"CarSim {run.name}, extended import (.par tables)")
+            vehicles.append((label, kind, speed_kmh, params))
     return vehicles
 
 
@@ -138,15 +163,16 @@ def modes_section(out: Path, setup: Any, summary: dict[str, Any],
         for label, a in analyses.items()}
     carsim_rows = []
     numbers["carsim"] = {}
-    for label, params in _carsim_vehicles(runs).items():
+    for label, kind, speed_kmh, params in _carsim_vehicles(runs):
         try:
-            roll = modal_analysis(params, model="14dof", speed=speed).roll
+            roll = modal_analysis(params, model="14dof", speed=speed_kmh / 3.6).roll
         except ModesError as err:
-            carsim_rows.append([label, str(err), ""])
+            carsim_rows.append([label, f"{speed_kmh:g}", str(err), ""])
             continue
-        numbers["carsim"][label] = {"roll_natural_frequency_hz": roll.natural_frequency_hz,
+        numbers["carsim"][label] = {"import": kind, "speed_kmh": speed_kmh,
+                                    "roll_natural_frequency_hz": roll.natural_frequency_hz,
                                     "roll_damping_ratio": roll.damping_ratio}
-        carsim_rows.append([label, _fmt(roll.natural_frequency_hz),
+        carsim_rows.append([label, f"{speed_kmh:g}", _fmt(roll.natural_frequency_hz),
                             _fmt(roll.damping_ratio, 3)])
     figures = []
     for pair in RESPONSES:
@@ -165,9 +191,14 @@ def modes_section(out: Path, setup: Any, summary: dict[str, Any],
                         for k, v in roll_modes.items()) + ".</p>"
             + _table(header, rows))
     if carsim_rows:
-        text += ("<p>Roll mode of the CarSim vehicles as read from their .par files (the "
-                 "basic import, as the CarSim section below simulates them):</p>"
-                 + _table(["vehicle", "roll f_n [Hz]", "roll zeta"], carsim_rows))
+        text += ("<p>Roll mode of the CarSim vehicles as read from their .par files: the "
+                 "basic import (scalar parameters, as the CarSim section below simulates "
+                 f"them) at {MODES_SPEED_KMH:g} km/h, and the extended import (the default "
+                 "of <code>vrs import-carsim</code>: the .par's tyre and suspension tables "
+                 "too, the dampers linearised at their slope at 0 m/s) at "
+                 f"{CARSIM_EXTENDED_SPEED_KMH:g} km/h, the C-Class run's speed:</p>"
+                 + _table(["vehicle", "speed [km/h]", "roll f_n [Hz]", "roll zeta"],
+                          carsim_rows))
     text += "".join(
         f'<figure><img src="{name}" alt="Bode plot"><figcaption>'
         f"{html.escape(_RESPONSE_FIGURES[pair][1])}: gain and phase</figcaption></figure>"

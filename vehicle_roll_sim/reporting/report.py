@@ -14,7 +14,8 @@ in it is recomputed from the result files and the benchmarks. It holds:
 * the polish step when the run was polished (``summary.json``'s ``polish``: f1, f2 and
   the design before and after ``vrs tune --polish``);
 * the modes of the 14-DOF model at 70 km/h (initial, tuned, polished, Table 3 and the
-  CarSim .par vehicles' roll mode) and the Bode plots (reporting/modal.py);
+  CarSim .par vehicles' roll mode, basic and extended import) and the Bode plots
+  (reporting/modal.py);
 * the hypervolume history and the run facts (budgets, wall times, simulations per second);
 * a section on a real CarSim run: the C-Class double lane change of ``../shared/carsim``
   (or the user's runs), simulated with the vehicle read from its .par file, and tuned when a
@@ -543,7 +544,8 @@ def build_report(
     # last and whole: a folder with report.json holds the complete report
     write_text_file(out_dir / REPORT_JSON, json.dumps(numbers, indent=2, default=str) + "\n")
     if out_dir.resolve() != results.resolve():
-        for name in ("summary.json", "pareto.csv", "history.csv", "selected.yaml"):
+        for name in ("summary.json", "pareto.csv", "history.csv", "selected.yaml",
+                     "polished.yaml", "polish.json"):
             if (results / name).is_file():
                 shutil.copy2(results / name, out_dir / name)
     return numbers
