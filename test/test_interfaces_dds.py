@@ -286,20 +286,53 @@ DISTRO = os.environ.get("VRS_ENV_DISTRO", "kilted")
 SUFFIX = "" if DISTRO == "kilted" else f"-{DISTRO}"
 
 
+def _make_setup_layout_missing() -> str | None:
+    """Why this run is not in a ``make setup`` checkout, or None when it is: the checkout
+    holds ``.venv{SUFFIX}`` and ``install{SUFFIX}/setup.bash``, and the vehicle_roll_sim
+    found on the ament prefix path (the executables the node tests start) is the one in that
+    ``install{SUFFIX}/``. Not so in a standard workspace (the repository in ``WS/src``, built
+    by ``colcon build``, tested by ``colcon test``), nor for a build of the checkout into
+    another install space."""
+    venv, install = REPO_ROOT / f".venv{SUFFIX}", REPO_ROOT / f"install{SUFFIX}"
+    if not (venv / "bin" / "python").is_file() or not (install / "setup.bash").is_file():
+        return f"{REPO_ROOT} has no {venv.name}/ and {install.name}/setup.bash"
+    if not EXECUTABLE_DIR.resolve().is_relative_to(install.resolve()):
+        return f"the executables are in {EXECUTABLE_DIR}, not in {install}/"
+    return None
+
+
+_NOT_MAKE_SETUP = _make_setup_layout_missing()
+#: The tests of the ``make setup`` checkout itself (env.sh, .venv, install/, the setup
+#: stamps); they run in ``make test`` and are skipped in a standard workspace.
+make_setup_checkout = pytest.mark.skipif(
+    _NOT_MAKE_SETUP is not None,
+    reason=f"needs the make setup checkout layout ({_NOT_MAKE_SETUP})")
+
+
 def test_colcon_lists_both_packages() -> None:
-    result = _run([str(REPO_ROOT / "scripts" / "in-env"), "colcon", "list",
-                   "--base-paths", ".", "msg_defs"])
+    """In a make setup checkout through scripts/in-env, elsewhere with this Python's colcon
+    (the one running ``colcon test``)."""
+    if _NOT_MAKE_SETUP is None:
+        colcon = [str(REPO_ROOT / "scripts" / "in-env"), "colcon"]
+    elif importlib.util.find_spec("colcon_core") is not None:
+        colcon = [sys.executable, "-m", "colcon"]
+    else:
+        pytest.skip(f"no colcon here, and needs the make setup checkout layout for "
+                    f"scripts/in-env ({_NOT_MAKE_SETUP})")
+    result = _run([*colcon, "list", "--base-paths", ".", "msg_defs"])
     assert result.returncode == 0, result.stderr
     rows = {tuple(line.split("\t")[:2]) for line in result.stdout.splitlines()}
     assert rows == {("vehicle_roll_sim", "."), ("vehicle_roll_sim_msgs", "msg_defs")}
 
 
+@make_setup_checkout
 def test_env_sh_from_repo_root_imports_interfaces() -> None:
     script = ". ./env.sh && python -c 'import vehicle_roll_sim_msgs.msg, vehicle_roll_sim_msgs.srv'"
     result = _run(["bash", "-c", script], env=_clean_env(VRS_ROS_DISTRO=DISTRO))
     assert result.returncode == 0, result.stderr
 
 
+@make_setup_checkout
 def test_env_sh_from_any_directory(tmp_path: Path) -> None:
     script = (
         f". {REPO_ROOT}/env.sh && . {REPO_ROOT}/env.sh && "  # twice: idempotent
@@ -356,6 +389,7 @@ def test_env_sh_switches_between_distributions() -> None:
         assert f"{now[1]}/vehicle_roll_sim_msgs" in entries["AMENT_PREFIX_PATH"]
 
 
+@make_setup_checkout
 def test_installed_executables_use_this_venv() -> None:
     for name in ("sim_node", "vrs"):
         exe = EXECUTABLE_DIR / name
@@ -364,6 +398,7 @@ def test_installed_executables_use_this_venv() -> None:
         assert Path(shebang).parent.parent == Path(sys.prefix), exe
 
 
+@make_setup_checkout
 def test_setup_is_up_to_date() -> None:
     result = _run(["bash", "scripts/setup.sh", "--distro", DISTRO, "check"])
     assert result.returncode == 0, result.stderr + " (run make setup)"
@@ -422,6 +457,7 @@ def test_fix_wheel_cmake_rewrites_build_image_paths(tmp_path: Path) -> None:
         fixer.fix(tmp_path)
 
 
+@make_setup_checkout
 def test_venv_python_runs_this_test() -> None:
     assert Path(sys.prefix).resolve() == (REPO_ROOT / f".venv{SUFFIX}").resolve()
 

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from ros_helpers import EXECUTABLE_DIR
 
 from vehicle_roll_sim.nodes.recorder_topics import DEFAULT_TOPICS, KNOWN_TYPES
 
@@ -134,12 +135,16 @@ def test_launch_file(path: Path, tmp_path: Path) -> None:
 
 
 def test_console_scripts_are_installed() -> None:
+    """Every console script is in ``lib/vehicle_roll_sim`` of the vehicle_roll_sim on the
+    ament prefix path, where the node tests start them: this checkout's ``install/`` after
+    make setup (``install-jazzy/`` on Jazzy), a standard workspace's ``install/`` under
+    ``colcon test``."""
     scripts = console_scripts()
     assert {"sim_node", "benchmark_player_node", "arb_controller_node", "recorder_node",
             "tuner_node", "vrs"} <= scripts
-    exe_dir = ROOT / "install" / "vehicle_roll_sim" / "lib" / "vehicle_roll_sim"
     for name in scripts:
-        assert (exe_dir / name).is_file(), f"{name} not installed (make setup)"
+        assert (EXECUTABLE_DIR / name).is_file(), (
+            f"{name} not installed in {EXECUTABLE_DIR} (make setup, or colcon build)")
 
 
 def test_parameter_files_name_the_defaults() -> None:
