@@ -36,6 +36,9 @@ PEER = Path(__file__).with_name("_slow_subscriber.py")
 STOP_S = 5.0
 PERIOD_MS = 10.0  # publish_rate 100 Hz (the parameter file's)
 P99_LIMIT_MS = 5.0
+#: The bar on a machine that cannot keep 5 ms itself: its own sleep-loop p99 plus this, so
+#: the 5 ms holds while that p99 is at most 3 ms.
+FLOOR_ALLOWANCE_MS = 2.0
 
 
 def _sim(*overrides: str) -> list[str]:
@@ -49,6 +52,11 @@ def _peer_stamps(text: str) -> list[int]:
 
 def test_a_stopped_reliable_subscriber_does_not_stall_realtime(ros_domain_id: int,
                                                                node_log_dir: Path) -> None:
+    """A reliable subscriber stopped with SIGSTOP for 5 s at 100 Hz: the publish period (DDS
+    source timestamps) keeps its p99 error within 5 ms when the machine's own sleep-loop p99
+    (a bare sleep loop in another process, measured meanwhile) is at most 3 ms; on a machine
+    more loaded than that the bar is that floor + 2 ms. No gap near the stop's length, the
+    reset service answered meanwhile, the samples at the peer again after SIGCONT."""
     published: list[tuple[int, int, float]] = []  # (source ns, stamp ns, speed)
     lock = threading.Lock()
 
@@ -107,7 +115,8 @@ def test_a_stopped_reliable_subscriber_does_not_stall_realtime(ros_domain_id: in
     steps_ms = np.diff(source) / 1e6
     p99 = float(np.percentile(np.abs(steps_ms - PERIOD_MS), 99))
     floor_p99 = float(floor_out.split()[-1])
-    limit = max(P99_LIMIT_MS, floor_p99 + 2.0)  # a machine that itself cannot keep 5 ms
+    # 5 ms while the machine's own p99 is at most 3 ms, its floor + 2 ms above that
+    limit = max(P99_LIMIT_MS, floor_p99 + FLOOR_ALLOWANCE_MS)
     span_s = (window_end - window_start) / 1e9
     print(f"{len(window)} samples in {span_s:.2f} s; publish period p99 error {p99:.2f} ms "
           f"(bare sleep loop {floor_p99:.2f} ms); max step {steps_ms.max():.1f} ms; "
