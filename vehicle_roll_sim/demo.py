@@ -29,6 +29,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import IO, Any
 
+from vehicle_roll_sim.bench.processes import EXECUTABLE_DIR
 from vehicle_roll_sim.paths import source_root
 
 ROOT = source_root()
@@ -112,9 +113,15 @@ class Process:
 
 
 def _exe(name: str) -> str:
+    """The installed executable: on PATH (env.sh puts it there), else where ``ros2 run``
+    finds it, ``lib/vehicle_roll_sim`` of the sourced workspace's package."""
     path = shutil.which(name)
     if path is None:
-        raise RuntimeError(f"executable '{name}' is not on PATH (source env.sh first)")
+        installed = EXECUTABLE_DIR / name
+        if not (installed.is_file() and os.access(installed, os.X_OK)):
+            raise RuntimeError(f"executable '{name}' is neither on PATH nor in {EXECUTABLE_DIR} "
+                               "(source env.sh or the workspace's install/setup.bash first)")
+        path = str(installed)
     return path
 
 
