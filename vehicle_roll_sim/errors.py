@@ -12,6 +12,11 @@ class VrsError(Exception):
     """Base class of every error this package raises on purpose."""
 
 
+class VrsWarning(UserWarning):
+    """Base class of the warnings this package issues on purpose (the CLI prints each as one
+    line on stderr): something it could read but not use, and what it did instead."""
+
+
 class VrsInputError(VrsError):
     """Bad input from the user: an argument, a file, a parameter (CLI exit code 2)."""
 

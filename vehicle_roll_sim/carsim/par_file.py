@@ -32,6 +32,7 @@ import numpy as np
 from vehicle_roll_sim.carsim.par_keywords import (
     DEFAULT_TYPE_LABELS,
     FUNCTION_TYPES,
+    INTEGER_KEYWORDS,
     NUMBER_SUFFIXES,
     OTHER_INPUT_PREFIXES,
     SCALE_START_RE,
@@ -41,7 +42,7 @@ from vehicle_roll_sim.carsim.par_keywords import (
     function_family,
     implied_index,
 )
-from vehicle_roll_sim.carsim.units import UnitError, parse_unit
+from vehicle_roll_sim.carsim.units import Dimension, UnitError, parse_unit
 from vehicle_roll_sim.errors import CarsimError
 
 _KEYWORD_RE = re.compile(
@@ -427,46 +428,80 @@ def _unit_in_comment(comment: str) -> str | None:
     return None
 
 
+class BadValue(CarsimError):
+    """A value the reduction reads is not a number, or is outside its range: the file is
+    refused (an extended-import step does not fall back to the basic treatment on it)."""
+
+
 def _checked_number(entry: ParEntry) -> bool:
     """Whether ``entry`` is one whose value the reduction reads as a number."""
-    if entry.name in VALUE_TYPES:
+    if entry.name in VALUE_TYPES or entry.name in VALUE_RANGES:
         return True
     return (function_family(entry.name) in FUNCTION_TYPES
             and entry.name.endswith(NUMBER_SUFFIXES))
 
 
+def allowed_text(name: str) -> str:
+    """``"; allowed: a number in [lo, hi] unit"`` for a keyword of :data:`VALUE_RANGES`,
+    else ``""``."""
+    limits = VALUE_RANGES.get(name)
+    if limits is None:
+        return ""
+    what = "a whole number" if name in INTEGER_KEYWORDS else "a number"
+    return f"; allowed: {what} in [{limits[0]:g}, {limits[1]:g}] {limits[2]}"
+
+
+def not_a_number(par: ParFile, entry: ParEntry) -> BadValue:
+    """The error for an entry whose value is not a number: file, line, keyword, range."""
+    return BadValue(f"{par.path}: line {entry.line}: {entry.keyword} = {entry.text!r} is "
+                       f"not a number{allowed_text(entry.name)}")
+
+
+def _expected_dimension(name: str) -> Dimension | None:
+    """The dimension of a ranged keyword's value (its unit type, else its SI unit)."""
+    kind = VALUE_TYPES.get(name)
+    label = DEFAULT_TYPE_LABELS.get(kind, kind) if kind else VALUE_RANGES[name][2]
+    try:
+        return parse_unit(label).dimension
+    except UnitError:
+        return None
+
+
 def check_values(par: ParFile) -> None:
     """CarsimError naming the file, line, keyword and allowed range for a keyword the
-    reduction reads whose value is not a number, or is outside :data:`VALUE_RANGES`
+    reduction reads whose value is not a number, is outside :data:`VALUE_RANGES`
     (in SI units, converted from the entry's unit; an entry whose unit is unknown is left
-    to the reduction, which names the unit)."""
+    to the reduction, which names the unit), or is not a whole number where the keyword is
+    an option (:data:`INTEGER_KEYWORDS`)."""
     for entry in par.entries.values():
         if not _checked_number(entry):
             continue
-        limits = VALUE_RANGES.get(entry.name)
-        allowed = (f"; allowed: a number in [{limits[0]:g}, {limits[1]:g}] {limits[2]}"
-                   if limits else "")
         if entry.value is None:
-            raise CarsimError(f"{par.path}: line {entry.line}: {entry.keyword} = "
-                              f"{entry.text!r} is not a number{allowed}")
+            raise not_a_number(par, entry)
+        limits = VALUE_RANGES.get(entry.name)
         if limits is None:
             continue
+        if entry.name in INTEGER_KEYWORDS and not float(entry.value).is_integer():
+            raise BadValue(f"{par.path}: line {entry.line}: {entry.keyword} = {entry.text} "
+                              f"is not a whole number{allowed_text(entry.name)}")
+        expected = _expected_dimension(entry.name)
         if entry.unit is None:
-            continue  # the reduction says that no unit is given or known
-        try:
-            unit_of = parse_unit(entry.unit)
-            kind = VALUE_TYPES[entry.name]
-            expected = parse_unit(DEFAULT_TYPE_LABELS.get(kind, kind)).dimension
-        except (UnitError, KeyError):
-            continue  # the reduction names the unknown unit
-        if unit_of.dimension != expected:
+            if entry.name in VALUE_TYPES or expected != (0, 0, 0, 0):
+                continue  # the reduction says that no unit is given or known
+            unit_of = parse_unit("-")
+        else:
+            try:
+                unit_of = parse_unit(entry.unit)
+            except UnitError:
+                continue  # the reduction names the unknown unit
+        if expected is None or unit_of.dimension != expected:
             continue  # the reduction names the unit of the wrong kind
         factor = unit_of.factor
         value = entry.value * factor
         if not limits[0] <= value <= limits[1]:
             unit = f" {entry.unit}" if entry.unit else ""
             shown = f" (= {value:g} {limits[2]})" if factor != 1.0 else ""
-            raise CarsimError(
+            raise BadValue(
                 f"{par.path}: line {entry.line}: {entry.keyword} = {entry.text}{unit}{shown} "
                 f"is outside [{limits[0]:g}, {limits[1]:g}] {limits[2]}")
 

@@ -21,7 +21,12 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from vehicle_roll_sim.carsim.par_file import ParFile, read_par, vehicle_name_from_folder
+from vehicle_roll_sim.carsim.par_file import (
+    BadValue,
+    ParFile,
+    read_par,
+    vehicle_name_from_folder,
+)
 from vehicle_roll_sim.carsim.reduction_compliance import compliance
 from vehicle_roll_sim.carsim.reduction_drive import drive_share
 from vehicle_roll_sim.carsim.reduction_fits import (
@@ -63,7 +68,7 @@ from vehicle_roll_sim.carsim.reduction_suspension import (
 from vehicle_roll_sim.carsim.reduction_tables import suspension_tables
 from vehicle_roll_sim.carsim.reduction_tyres import tyre_tables
 from vehicle_roll_sim.carsim.units import ANGLE, LENGTH, Dimension
-from vehicle_roll_sim.errors import CarsimError
+from vehicle_roll_sim.errors import CarsimError, VrsWarning
 from vehicle_roll_sim.physics.params import VehicleParameters
 from vehicle_roll_sim.physics.suspension_table import SuspensionTables
 from vehicle_roll_sim.physics.tyre_table import TyreTables
@@ -108,7 +113,7 @@ class CarsimVehicle:
     left_out: tuple[str, ...] = ()
 
 
-class CarsimFallbackWarning(UserWarning):
+class CarsimFallbackWarning(VrsWarning):
     """An extended-import feature left out: its data could not be used (the message names
     the file, line, keyword and the basic treatment kept)."""
 
@@ -121,6 +126,8 @@ def _optional_step(r: Reduction, left_out: list[str], feature: str,
     params, prov = dict(r.params), dict(r.provenance)
     try:
         return step()
+    except BadValue:
+        raise  # a value that is not a number or out of range: the file is refused
     except CarsimError as err:
         r.params.clear()
         r.params.update(params)

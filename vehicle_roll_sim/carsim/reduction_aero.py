@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from vehicle_roll_sim.carsim.par_file import not_a_number
 from vehicle_roll_sim.carsim.reduction_quantities import Missing, Reduction, attempt
 from vehicle_roll_sim.carsim.units import LENGTH
 from vehicle_roll_sim.errors import CarsimError
@@ -45,11 +46,13 @@ def _record(entry: Any) -> dict[str, Any]:
 
 
 def _number(r: Reduction, name: str, default: float, inputs: list[dict[str, Any]]) -> float:
+    """The keyword's value, else ``default`` (absent; or not a number, which the reducer
+    says on stderr)."""
     entry = r.par.get(name)
-    if entry is None or entry.value is None:
-        return default
-    inputs.append(_record(entry))
-    return float(entry.value)
+    quantity = r.reducer.number(name, (), default)
+    if quantity.inputs and entry is not None:
+        inputs.append(_record(entry))
+    return quantity.value
 
 
 def coefficient_at_zero_slip(r: Reduction, family: str, short: str
@@ -60,6 +63,9 @@ def coefficient_at_zero_slip(r: Reduction, family: str, short: str
     table = r.par.table(f"{name}_TABLE")
     constant = r.par.get(f"{name}_CONSTANT")
     coefficient = r.par.get(f"{name}_COEFFICIENT")
+    for given in (constant, coefficient) if table is None else ():
+        if given is not None and given.value is None:
+            raise not_a_number(r.par, given)
     if table is not None:
         if table.rows is None or table.rows.shape[0] < 2 or table.rows.shape[1] < 2:
             raise CarsimError(f"{r.par.path}: line {table.line}: {table.keyword}: cannot use "

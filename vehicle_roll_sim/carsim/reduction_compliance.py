@@ -55,7 +55,7 @@ def _slope(r: Reduction, family: str, index: tuple[int, ...], x_dim: Dimension,
         raise CarsimError(f"{par.path}: line {carpet.line}: {carpet.keyword}: the CARPET form "
                           "of a compliance (against the other side's force) is not supported")
     offset_entry = par.get(f"{family}_OFFSET", *index)
-    if offset_entry is not None and offset_entry.value not in (None, 0.0):
+    if offset_entry is not None and r.reducer.usable(offset_entry, 0.0) != 0.0:
         raise CarsimError(f"{par.path}: line {offset_entry.line}: {offset_entry.keyword}: a "
                           f"nonzero offset ({offset_entry.text.strip()}, a static displacement) "
                           "is not supported")

@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from vehicle_roll_sim.carsim.par_file import not_a_number
 from vehicle_roll_sim.carsim.reduction_aero import aerodynamics
 from vehicle_roll_sim.carsim.reduction_fits import KINEMATICS_SLOPE, KINEMATICS_WINDOW, mean
 from vehicle_roll_sim.carsim.reduction_quantities import (
@@ -130,13 +131,15 @@ def _camber_stiffness(r: Reduction) -> None:
     inputs: list[dict[str, Any]] = []
     for _corner, index in CORNERS:
         offset = r.par.get("KGAMMA_OFFSET", *index)
-        if offset is not None and offset.value not in (None, 0.0):
+        if offset is not None and r.reducer.usable(offset, 0.0) != 0.0:
             raise CarsimError(f"{r.par.path}: line {offset.line}: {offset.keyword}: a non-zero "
                               "camber thrust offset (a force at zero inclination) is not "
                               "supported")
         table = r.par.table("KGAMMA_TABLE", *index)
         coefficient = r.par.get("KGAMMA_COEFFICIENT", *index)
-        if table is None and (coefficient is None or coefficient.value is None):
+        if table is None and coefficient is not None and coefficient.value is None:
+            raise not_a_number(r.par, coefficient)
+        if table is None and coefficient is None:
             continue
         if table is not None:
             # KGAMMA: N per deg of inclination against the load (N)
@@ -153,8 +156,8 @@ def _camber_stiffness(r: Reduction) -> None:
             per_load = float(np.dot(x, y) / np.dot(x, x))  # N/rad per N
             inputs.append(record)
             scale = r.par.get("FZ_SCALE_KGAMMA", *index)
-            if scale is not None and scale.value not in (None, 0.0):
-                per_load /= float(scale.value)  # KGAMMA(Fz / scale)
+            if scale is not None and r.reducer.usable(scale, 1.0) != 0.0:
+                per_load /= r.reducer.usable(scale, 1.0)  # KGAMMA(Fz / scale)
                 inputs.append({"keyword": scale.keyword, "raw_value": scale.text,
                                "unit": "-", "line": scale.line})
         else:

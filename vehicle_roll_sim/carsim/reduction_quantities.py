@@ -4,14 +4,19 @@ came from: scalars, tables and the working-point slope of a configurable functio
 the parameters found so far (:class:`Reduction`).
 
 A keyword a rule needs but the file lacks raises :class:`Missing` (the rule is skipped); a
-value that is there but unusable (unknown unit, wrong dimension, broken table) raises
-:class:`~vehicle_roll_sim.errors.CarsimError` naming the file, the line and the keyword.
+value that is there but unusable (not a number, unknown unit, wrong dimension, broken table)
+raises :class:`~vehicle_roll_sim.errors.CarsimError` naming the file, the line and the
+keyword. An optional keyword (a gain, scale or offset with a neutral default) that is there
+but not a number gives a :class:`CarsimDefaultWarning` naming the file, line, keyword and
+the default used instead (the CLI prints it as one line on stderr); one that is absent
+silently takes its default.
 """
 
 from __future__ import annotations
 
 import math
 import re
+import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,10 +24,10 @@ from typing import Any
 
 import numpy as np
 
-from vehicle_roll_sim.carsim.par_file import ParEntry, ParFile, keyword_text
+from vehicle_roll_sim.carsim.par_file import ParEntry, ParFile, keyword_text, not_a_number
 from vehicle_roll_sim.carsim.units import DIMENSIONLESS as RATIO
 from vehicle_roll_sim.carsim.units import Dimension, UnitError, parse_unit
-from vehicle_roll_sim.errors import CarsimError
+from vehicle_roll_sim.errors import CarsimError, VrsWarning
 
 MASS: Dimension = (0, 1, 0, 0)
 INERTIA: Dimension = (2, 1, 0, 0)
@@ -42,6 +47,19 @@ AXLES: tuple[tuple[str, int], ...] = (("front", 1), ("rear", 2))
 
 class Missing(Exception):
     """A keyword a rule needs is not in the file (the parameter is left out)."""
+
+
+class CarsimDefaultWarning(VrsWarning):
+    """An optional keyword is in the file but its value cannot be used: the message names
+    the file, line and keyword and the default used instead."""
+
+
+def default_used(par: ParFile, entry: ParEntry, default: float, why: str = "is not a number"
+                 ) -> None:
+    """Say (:class:`CarsimDefaultWarning`) that ``entry``'s value is not used: ``default``
+    is."""
+    warnings.warn(f"{par.path}: line {entry.line}: {entry.keyword} = {entry.text!r} {why}: "
+                  f"the default {default:g} is used", CarsimDefaultWarning, stacklevel=3)
 
 
 @dataclass
@@ -93,18 +111,45 @@ class Reducer:
         self, name: str, index: tuple[int, ...], dim: Dimension, *, calc: bool = False
     ) -> Quantity:
         entry = self.par.calc(name, *index) if calc else self.par.get(name, *index)
-        if entry is None or entry.value is None:
+        if entry is None:
             raise Missing(keyword_text(name, index))
+        if entry.value is None:
+            raise not_a_number(self.par, entry)
         value = self._convert(entry.value, entry.unit, dim, entry.keyword, entry.line)
         return Quantity(value, [self._record(entry)])
 
     def optional(
         self, name: str, index: tuple[int, ...], dim: Dimension, default: float
     ) -> Quantity:
+        """``scalar``, or ``default`` when the keyword is absent, or (with a
+        :class:`CarsimDefaultWarning`) when its value is not a number."""
+        entry = self.par.get(name, *index)
+        if entry is not None and entry.value is None:
+            default_used(self.par, entry, default)
+            return Quantity(default, [])
         try:
             return self.scalar(name, index, dim)
         except Missing:
             return Quantity(default, [])
+
+    def number(self, name: str, index: tuple[int, ...], default: float) -> Quantity:
+        """The keyword's value as written (a gain, a scale factor, a coefficient: no unit
+        conversion), else ``default`` as :meth:`optional`."""
+        entry = self.par.get(name, *index)
+        if entry is None:
+            return Quantity(default, [])
+        if entry.value is None:
+            default_used(self.par, entry, default)
+            return Quantity(default, [])
+        return Quantity(float(entry.value), [self._record(entry)])
+
+    def usable(self, entry: ParEntry, default: float) -> float:
+        """``entry``'s value, or ``default`` with a :class:`CarsimDefaultWarning` when it is
+        not a number."""
+        if entry.value is None:
+            default_used(self.par, entry, default)
+            return default
+        return float(entry.value)
 
     def table(
         self, name: str, index: tuple[int, ...], x_dim: Dimension, y_dim: Dimension
@@ -166,6 +211,9 @@ class Reducer:
         coefficient = self.par.get(f"{family}_COEFFICIENT", *index)
         table = self.par.table(f"{family}_TABLE", *index)
         constant = self.par.get(f"{family}_CONSTANT", *index)
+        for given in (coefficient, constant if table is None else None):
+            if given is not None and given.value is None:
+                raise not_a_number(self.par, given)
         if coefficient is not None and coefficient.value is not None:
             slope = self._convert(
                 coefficient.value,
@@ -191,16 +239,17 @@ class Reducer:
         slope *= gain.value
         scales = self.par.find_scale(family, index)
         for scale in scales:
-            if scale.value is not None and scale.value != 0.0:
-                slope /= scale.value
+            value = self.usable(scale, 1.0)
+            if value != 0.0:
+                slope /= value
                 inputs.append(self._record(scale))
         combine = self.par.get(f"{family}_COMBINE", *index)
         if combine is not None and combine.text.upper().startswith("MULT"):
             static = self.par.get(f"{family}_FSTATIC_CONSTANT", *index)
-            if static is not None and static.value is not None:
-                slope *= static.value
+            if static is not None:
+                slope *= self.usable(static, 1.0)
                 inputs.extend([self._record(combine), self._record(static)])
-                if static.value != 1.0:
+                if static.value not in (None, 1.0):
                     rule += f", times {static.keyword} (MULTIPLY)"
         if gain.inputs and gain.value != 1.0:
             rule += f", times gain {gain.value:g}"

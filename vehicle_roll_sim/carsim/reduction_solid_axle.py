@@ -106,8 +106,8 @@ def _roll_centre(r: Reduction, axle_name: str, axle: int) -> None:
     inputs = list(slope.inputs)
     value = slope.value
     scale = r.par.get("ROLL_SCALE_AXLE_Y", axle)
-    if scale is not None and scale.value not in (None, 0.0):
-        value /= float(scale.value)
+    if scale is not None and r.reducer.usable(scale, 1.0) != 0.0:
+        value /= r.reducer.usable(scale, 1.0)
     heights: list[float] = []
     for side in (1, 2):
         quantity = r.reducer.scalar("H_WC", (axle, side), LENGTH)

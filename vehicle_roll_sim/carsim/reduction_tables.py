@@ -110,18 +110,20 @@ class _Function:
         for (name, idx), entry in par.entries.items():
             match = SCALE_START_RE.match(name)
             if (idx != tuple(index) or not match or match.group("family") != family
-                    or name.startswith(OTHER_INPUT_PREFIXES) or entry.value is None):
+                    or name.startswith(OTHER_INPUT_PREFIXES)):
                 continue
-            if match.group(1) == "SCALE" and entry.value != 0.0:
-                scale *= float(entry.value)
+            if match.group(1) == "SCALE":
+                value = reducer.usable(entry, 1.0)
+                if value != 0.0:
+                    scale *= value
             elif match.group(1) == "START":
-                start += reducer._convert(float(entry.value), entry.unit, x_dim,
+                start += reducer._convert(reducer.usable(entry, 0.0), entry.unit, x_dim,
                                           entry.keyword, entry.line)
         combine = par.get(f"{family}_COMBINE", *index)
         static = par.get(f"{family}_FSTATIC_CONSTANT", *index)
         if (combine is not None and combine.text.upper().startswith("MULT")
-                and static is not None and static.value is not None):
-            self.gain *= float(static.value)
+                and static is not None):
+            self.gain *= reducer.usable(static, 1.0)
         self.scale, self.start = scale, start
         self.x: np.ndarray | None = None
         self.y: np.ndarray | None = None

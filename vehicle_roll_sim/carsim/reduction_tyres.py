@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from vehicle_roll_sim.carsim.par_file import ParFile, ParTable
-from vehicle_roll_sim.carsim.reduction_quantities import CORNERS
+from vehicle_roll_sim.carsim.reduction_quantities import CORNERS, Reducer
 from vehicle_roll_sim.errors import CarsimError, ParameterError
 from vehicle_roll_sim.physics.tyre_table import TyreCarpet, TyreTables
 
@@ -44,10 +44,8 @@ def _comment_slip_unit(par: ParFile, table: ParTable) -> str | None:
 
 
 def _number(par: ParFile, name: str, index: tuple[int, int], default: float) -> float:
-    entry = par.get(name, *index)
-    if entry is None or entry.value is None:
-        return default
-    return float(entry.value)
+    """The keyword's value, else ``default`` (absent; or not a number, said on stderr)."""
+    return Reducer(par).number(name, index, default).value
 
 
 def _carpet(par: ParFile, family: str, slip_name: str, index: tuple[int, int]

@@ -6,17 +6,22 @@ parser with :func:`.options.add_command` (the module's ``HELP`` line for ``vrs -
 ``(args) -> int``). ``--json`` (:func:`.options.add_json_flag`) prints exactly one JSON
 object on stdout; logs go to stderr. Exit code 2 for bad arguments or input files, 1 for a
 failed run, always with one clear line on stderr (an ``OSError`` that reaches ``main``,
-e.g. an output folder on a read-only or full disk, is exit code 2 naming the path).
+e.g. an output folder on a read-only or full disk, is exit code 2 naming the path). The
+package's warnings (:class:`~vehicle_roll_sim.errors.VrsWarning`: a value it could not use
+and what it used instead) are one line each on stderr.
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import importlib
 import sys
-from collections.abc import Sequence
+import warnings
+from collections.abc import Callable, Sequence
+from typing import Any
 
-from vehicle_roll_sim.errors import VrsError, VrsInputError
+from vehicle_roll_sim.errors import VrsError, VrsInputError, VrsWarning
 
 # Subcommand modules, in the order they appear in --help. A module is listed here in the
 # same change that implements it.
@@ -42,6 +47,22 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    with warnings.catch_warnings():
+        warnings.showwarning = functools.partial(_show_warning, args.command,
+                                                 warnings.showwarning)
+        return _run(args)
+
+
+def _show_warning(command: str, default: Callable[..., None], message: Warning | str,
+                  category: type[Warning], *rest: Any, **kwargs: Any) -> None:
+    """The package's own warnings (:class:`VrsWarning`) as one line on stderr."""
+    if issubclass(category, VrsWarning):
+        sys.stderr.write(f"vrs {command}: warning: {message}\n")
+    else:
+        default(message, category, *rest, **kwargs)
+
+
+def _run(args: argparse.Namespace) -> int:
     try:
         return int(args.func(args))
     except VrsInputError as err:
