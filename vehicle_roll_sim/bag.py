@@ -26,7 +26,7 @@ from __future__ import annotations
 import datetime
 import json
 import time as _time
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -167,12 +167,15 @@ def benchmark_messages(
 
 
 def write_benchmark_bag(
-    path: Path | str, benchmark: Benchmark, *, start_ns: int = 0, overwrite: bool = False
+    path: Path | str, benchmark: Benchmark, *, start_ns: int = 0, overwrite: bool = False,
+    finish: Callable[[Path], None] | None = None,
 ) -> Path:
     """Write a benchmark as a rosbag2/MCAP bag (see the module docstring for the layout).
 
     Sample ``k`` of a series is stamped ``start_ns + round(time[k] * 1e9)``; the metadata
-    goes to ``custom_data`` as ``vehicle_roll_sim.<key>`` JSON strings.
+    goes to ``custom_data`` as ``vehicle_roll_sim.<key>`` JSON strings. ``finish``: as
+    :func:`~vehicle_roll_sim.rosbag_io.write_messages` (files written into the staged bag
+    before it is moved into place).
     """
     if isinstance(start_ns, bool) or not isinstance(start_ns, int | np.integer) or start_ns < 0:
         raise BagError(f"start_ns must be a non-negative integer, got {start_ns!r}")
@@ -187,6 +190,7 @@ def write_benchmark_bag(
         benchmark_messages(benchmark, start_ns=int(start_ns)),
         metadata=metadata,
         overwrite=overwrite,
+        finish=finish,
     )
 
 

@@ -13,7 +13,7 @@ import math
 import shutil
 import struct
 import tempfile
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any, Literal
 
@@ -52,6 +52,7 @@ def write_messages(
     *,
     metadata: Mapping[str, Any] | None = None,
     overwrite: bool = False,
+    finish: Callable[[Path], None] | None = None,
 ) -> Path:
     """Write a rosbag2 directory with MCAP storage.
 
@@ -59,7 +60,9 @@ def write_messages(
     :func:`make_typestore`); ``messages`` yields ``(topic, log_time_ns, message)``;
     ``metadata`` becomes ``custom_data`` (strings as they are, anything else as JSON).
     The bag is written to a temporary sibling and moved into place at the end, so a
-    failure leaves no half-written bag. Returns the bag directory.
+    failure leaves no half-written bag. ``finish`` is called with the staged directory
+    before that move, to add files beside the bag (``vehicle.yaml``): they arrive with it
+    or not at all. Returns the bag directory.
     """
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.rosbag2.errors import WriterError
@@ -94,6 +97,8 @@ def write_messages(
                     raise BagError(f"{path}: negative log time {stamp_ns} on {topic}")
                 data = store.serialize_cdr(message, connection.msgtype)
                 writer.write(connection, int(stamp_ns), data)
+        if finish is not None:
+            finish(staged)
         _clear_target(path, overwrite=overwrite)
         staged.rename(path)
     except WriterError as err:

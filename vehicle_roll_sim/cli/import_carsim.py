@@ -4,7 +4,8 @@ PATH is a CarSim CSV, a ``.vs`` (with its ``.vsb``) or a run folder. The bag get
 inputs, the reference response and the provenance, stamped from the run's timestamp (the
 ``.vs`` "Timestamp", else the import time); when the run has a Parsfile, the
 vehicle parameters read from it are also written to ``BAG/vehicle.yaml`` (a ``sim_node``
-parameter file).
+parameter file). The bag and vehicle.yaml are written into one staged folder that is
+renamed into place: a failure (full disk) leaves no bag, never one without vehicle.yaml.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from vehicle_roll_sim.cli.options import (
     add_json_flag,
     add_physics_flags,
 )
-from vehicle_roll_sim.errors import BagError
+from vehicle_roll_sim.errors import BagError, VrsInputError
 from vehicle_roll_sim.physics.params import PARAMETER_NAMES
 from vehicle_roll_sim.physics.tyre_table import TyreTables
 from vehicle_roll_sim.tyre_file import suspension_from_mapping, tables_from_mapping
@@ -76,27 +77,38 @@ def run(args: argparse.Namespace) -> int:
         extended_physics=args.extended_physics,
     )
     provenance = benchmark.metadata.get("provenance", {})
-    # stamped at the run's timestamp (else now): ROS tools expect a real epoch
-    bag = write_benchmark_bag(out, benchmark, start_ns=run_start_ns(
-        provenance.get("run_timestamp")), overwrite=args.overwrite)
-    vehicle_file: Path | None = None
-    parameters = benchmark.metadata.get("vehicle_parameters")
-    if parameters:
+    parameters: dict[str, float] = benchmark.metadata.get("vehicle_parameters") or {}
+    written: list[Path] = []
+
+    def add_vehicle_file(staged: Path) -> None:
+        """vehicle.yaml (and its tyre tables) into the staged bag: they arrive with it."""
         title = " / ".join(
             str(part) for part in (provenance.get("vehicle"), provenance.get("title")) if part
         )
-        vehicle_file = write_vehicle_file(
-            bag / VEHICLE_FILE_NAME,
-            parameters,
-            benchmark.metadata.get("vehicle_parameter_provenance", {}),
-            node_name=args.node_name,
-            title=title or None,
-            known=PARAMETER_NAMES,  # other names go to vehicle.yaml as comments
-            tyre_tables=_tyre_tables(benchmark.metadata, bag),
-            suspension_tables=(suspension_from_mapping(benchmark.metadata["suspension_tables"],
-                                                       source=f"{bag} metadata")
-                               if benchmark.metadata.get("suspension_tables") else None),
-        )
+        try:
+            write_vehicle_file(
+                staged / VEHICLE_FILE_NAME,
+                parameters,
+                benchmark.metadata.get("vehicle_parameter_provenance", {}),
+                node_name=args.node_name,
+                title=title or None,
+                known=PARAMETER_NAMES,  # other names go to vehicle.yaml as comments
+                tyre_tables=_tyre_tables(benchmark.metadata, out),
+                suspension_tables=(
+                    suspension_from_mapping(benchmark.metadata["suspension_tables"],
+                                            source=f"{out} metadata")
+                    if benchmark.metadata.get("suspension_tables") else None),
+            )
+        except VrsInputError as err:  # name the bag's file, not the staged one
+            raise type(err)(str(err).replace(str(staged), str(out))) from err
+        written.append(out / VEHICLE_FILE_NAME)
+
+    # stamped at the run's timestamp (else now): ROS tools expect a real epoch; the bag and
+    # vehicle.yaml are staged together and moved into place by one rename
+    bag = write_benchmark_bag(out, benchmark, start_ns=run_start_ns(
+        provenance.get("run_timestamp")), overwrite=args.overwrite,
+        finish=add_vehicle_file if parameters else None)
+    vehicle_file = written[0] if written else None
     inputs = benchmark.inputs
     summary: dict[str, Any] = {
         "bag": str(bag),
