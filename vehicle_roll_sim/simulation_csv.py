@@ -8,12 +8,15 @@ per output time, SI units, angles in rad.
 from __future__ import annotations
 
 import csv
+import io
 from pathlib import Path
 
 import numpy as np
 
+from vehicle_roll_sim.errors import OutputError
 from vehicle_roll_sim.physics.engine import SimulationResult
 from vehicle_roll_sim.series import DRIVER_INPUT_FIELDS, ROLL_FIELDS, InputSeries
+from vehicle_roll_sim.text_file import write_text_file
 
 _WHEELS = ("fl", "fr", "rl", "rr")
 #: The input columns, in the order they follow the RollState fields: the DriverInput
@@ -32,12 +35,16 @@ def input_columns(inputs: InputSeries, time: np.ndarray) -> dict[str, np.ndarray
 
 
 def write_simulation_csv(path: Path, result: SimulationResult, inputs: InputSeries) -> None:
-    """Write ``result`` (driven by ``inputs``) to ``path``; parent folders are created."""
+    """Write ``result`` (driven by ``inputs``) to ``path``; parent folders are created.
+
+    The file is staged and moved into place (:func:`write_text_file`): a reader finds the
+    old file or the whole new one; :class:`OutputError` names the path when it cannot be
+    written (read-only, full disk)."""
     columns: dict[str, np.ndarray] = {"time": result.time}
     columns.update({name: result.channel(name) for name in ROLL_FIELDS})
     columns.update(input_columns(inputs, result.time))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as handle:
-        writer = csv.writer(handle)
-        writer.writerow(columns)
-        writer.writerows(np.column_stack(list(columns.values())).tolist())
+    text = io.StringIO(newline="")
+    writer = csv.writer(text)
+    writer.writerow(columns)
+    writer.writerows(np.column_stack(list(columns.values())).tolist())
+    write_text_file(path, text.getvalue(), error=OutputError)

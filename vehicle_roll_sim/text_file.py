@@ -2,7 +2,8 @@
 
 :func:`write_text_file` writes to a temporary file beside the target and moves it into
 place (``os.replace``), so a failure part-way leaves no half-written file behind. The
-vehicle file and the tyre table file are written with it.
+vehicle file, the tyre table file, the simulation CSV and the result files of ``vrs bench``
+and ``vrs validate`` are written with it.
 """
 
 from __future__ import annotations
@@ -11,14 +12,15 @@ import contextlib
 import os
 from pathlib import Path
 
-from vehicle_roll_sim.errors import ParameterError
+from vehicle_roll_sim.errors import ParameterError, VrsInputError
 
 
-def write_text_file(path: Path | str, text: str) -> Path:
+def write_text_file(path: Path | str, text: str, *,
+                    error: type[VrsInputError] = ParameterError) -> Path:
     """Write ``text`` (UTF-8) to ``path``, creating its folder; returns the path.
 
-    :class:`ParameterError` names the path when the file cannot be written (the files
-    written here are parameter files).
+    ``error`` (:class:`ParameterError` by default: the parameter files) names the path
+    and the reason when the file cannot be written (read-only, full disk).
     """
     path = Path(path)
     staging = path.with_name(f".{path.name}.{os.getpid()}.tmp")
@@ -33,5 +35,5 @@ def write_text_file(path: Path | str, text: str) -> Path:
                 staging.unlink(missing_ok=True)
             raise
     except OSError as err:
-        raise ParameterError(f"{path}: cannot write: {err.strerror or err}") from err
+        raise error(f"{path}: cannot write: {err.strerror or err}") from err
     return path

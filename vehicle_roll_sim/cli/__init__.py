@@ -72,7 +72,9 @@ def _run(args: argparse.Namespace) -> int:
         sys.stderr.write(f"vrs {args.command}: failed: {err}\n")
         return 1
     except OSError as err:  # a file or folder it cannot read, create or fill (full disk)
-        where = f"{err.filename}: " if err.filename else ""
+        # a write that fails (ENOSPC) names no file: name the command's output then
+        target = err.filename or getattr(args, "out", None)
+        where = f"{target}: " if target else ""
         sys.stderr.write(f"vrs {args.command}: error: {where}{err.strerror or err}\n")
         return 2
     except KeyboardInterrupt:

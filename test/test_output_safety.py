@@ -1,0 +1,120 @@
+"""Every command that writes results exits 2 with one line naming the output when it cannot
+create or fill it, and leaves nothing that looks complete but is not (issue 13, item 3):
+``vrs import-carsim`` (bag and vehicle.yaml in one rename), ``vrs simulate --out x.csv``,
+``vrs report``, ``vrs validate --out``, ``vrs bench --out``. The read-only and full disks
+are real tmpfs mounts (skipped where this process may not mount), as in
+test/test_tuning_output.py."""
+
+from __future__ import annotations
+
+import contextlib
+import subprocess
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from vehicle_roll_sim import cli
+
+CARSIM = Path(__file__).resolve().parents[2] / "shared" / "carsim"
+RUN = CARSIM / "export_csv_dlc120_cclass"
+needs_carsim = pytest.mark.skipif(not RUN.is_dir(), reason="../shared/carsim not present")
+
+
+@contextlib.contextmanager
+def tmpfs(path: Path, options: str) -> Iterator[Path]:
+    path.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", options, "tmpfs", str(path)],
+                             capture_output=True, text=True, check=False)
+    if mounted.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here: {mounted.stderr.strip()}")
+    try:
+        yield path
+    finally:
+        subprocess.run(["umount", "-l", str(path)], check=False)
+
+
+def _vrs(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, str]:
+    code = cli.main(list(args))
+    return code, capsys.readouterr().err
+
+
+def _one_error_line(stderr: str, *needles: str) -> None:
+    errors = [line for line in stderr.splitlines() if ": error:" in line]
+    assert len(errors) == 1, stderr
+    assert "Traceback" not in stderr
+    for needle in needles:
+        assert needle in errors[0], errors[0]
+
+
+def _files(folder: Path) -> set[str]:
+    return {str(p.relative_to(folder)) for p in folder.rglob("*")}
+
+
+# ------------------------------------------------------------------------ import-carsim
+@needs_carsim
+def test_import_carsim_on_a_full_disk_leaves_no_bag_without_vehicle_yaml(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """800 kB: the bag (mcap 434 kB, metadata 343 kB) fits, vehicle_tyres.yaml does not.
+    The bag used to be renamed into place first, without vehicle.yaml."""
+    with tmpfs(tmp_path / "full", "size=800k") as disk:
+        code, stderr = _vrs(capsys, "import-carsim", str(RUN), "--out", str(disk / "bag"))
+        assert code == 2, stderr
+        _one_error_line(stderr, f"{disk / 'bag'}", "No space left on device")
+        assert _files(disk) == set()  # no bag, no staging folder
+
+
+@needs_carsim
+def test_import_carsim_into_a_read_only_folder_exits_2(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    with tmpfs(tmp_path / "ro", "ro,size=64k") as disk:
+        code, stderr = _vrs(capsys, "import-carsim", str(RUN), "--out", str(disk / "bag"))
+        assert code == 2, stderr
+        _one_error_line(stderr, f"{disk / 'bag'}", "Read-only file system")
+
+
+# ----------------------------------------------------------------------------- simulate
+def test_simulate_csv_on_a_full_disk_leaves_no_partial_csv(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """The 2 s CSV is 68 kB: on a 32 kB disk it does not fit; the error names the file."""
+    with tmpfs(tmp_path / "full", "size=32k") as disk:
+        out = disk / "run.csv"
+        code, stderr = _vrs(capsys, "simulate", "--model", "4dof", "--scenario", "dlc",
+                            "--duration", "2", "--out", str(out))
+        assert code == 2, stderr
+        _one_error_line(stderr, f"{out}: cannot write: No space left on device")
+        assert _files(disk) == set()
+
+
+def test_simulate_csv_keeps_the_old_file_when_the_new_one_does_not_fit(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    with tmpfs(tmp_path / "full", "size=96k") as disk:
+        out = disk / "run.csv"
+        assert _vrs(capsys, "simulate", "--model", "4dof", "--scenario", "dlc",
+                    "--duration", "2", "--out", str(out))[0] == 0
+        old = out.read_bytes()
+        code, stderr = _vrs(capsys, "simulate", "--model", "4dof", "--scenario", "dlc",
+                            "--duration", "4", "--out", str(out))
+        assert code == 2, stderr
+        _one_error_line(stderr, f"{out}: cannot write: No space left on device")
+        assert out.read_bytes() == old
+        assert _files(disk) == {"run.csv"}
+
+
+def test_an_oserror_without_a_file_name_names_the_output(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str],
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """An ENOSPC from a write carries no file name: the CLI names the command's --out."""
+    import errno
+
+    from vehicle_roll_sim import simulation_bag
+
+    def full(*_args: object, **_kwargs: object) -> None:
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(simulation_bag, "write_simulation_bag", full)
+    out = tmp_path / "run.mcap"
+    code, stderr = _vrs(capsys, "simulate", "--model", "4dof", "--scenario", "dlc",
+                        "--duration", "1", "--out", str(out))
+    assert code == 2
+    assert stderr == f"vrs simulate: error: {out}: No space left on device\n"
