@@ -118,3 +118,62 @@ def test_an_oserror_without_a_file_name_names_the_output(
                         "--duration", "1", "--out", str(out))
     assert code == 2
     assert stderr == f"vrs simulate: error: {out}: No space left on device\n"
+
+
+# ------------------------------------------------------------------------------- report
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def tuned(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A small tuning result (1 generation of 4): what vrs report reads."""
+    out = tmp_path_factory.mktemp("tune")
+    assert cli.main(["tune", "--config", str(ROOT / "config" / "tuning_paper.yaml"),
+                     "--generations", "1", "--population", "4", "--out", str(out)]) == 0
+    return out
+
+
+def test_report_on_a_full_disk_leaves_no_report_json(
+        tuned: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """160 kB: the first figures fit, the overlays do not. The old report.json (the
+    completeness marker) is removed first; the error names the folder."""
+    with tmpfs(tmp_path / "full", "size=160k") as disk:
+        (disk / "report.json").write_text("{}\n")
+        code, stderr = _vrs(capsys, "report", "--results", str(tuned), "--out", str(disk))
+        assert code == 2, stderr
+        _one_error_line(stderr, f"{disk}", "No space left on device")
+        assert not (disk / "report.json").exists()
+
+
+def test_report_copies_the_result_files_before_report_json(
+        tuned: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """summary.json, pareto.csv, ... are copied (staged) before report.json is written: a
+    copy that fails leaves no report.json (it used to be written first, then the copies)."""
+    import errno
+
+    from vehicle_roll_sim.errors import OutputError
+    from vehicle_roll_sim.reporting import report
+    from vehicle_roll_sim.text_file import copy_file
+
+    out = tmp_path / "report"
+    out.mkdir()
+    (out / "report.json").write_text("{}\n")
+    copied: list[str] = []
+
+    def copy_until_history(source: Path, target: Path, **kwargs: object) -> Path:
+        if Path(source).name == "history.csv":
+            raise OutputError(f"{target}: cannot write: {errno.errorcode[errno.ENOSPC]}")
+        copied.append(Path(source).name)
+        return copy_file(source, target)
+
+    monkeypatch.setattr(report, "copy_file", copy_until_history)
+    monkeypatch.setattr(report, "modes_section", lambda *args: ("", [], {}))  # faster
+    with pytest.raises(OutputError, match=r"history\.csv: cannot write"):
+        report.build_report(tuned, out, carsim=[])
+    assert copied == ["summary.json", "pareto.csv"]
+    assert (out / "report.html").is_file()
+    assert not (out / "report.json").exists()
+    assert not [p.name for p in out.iterdir() if p.name.endswith(".tmp")]
+    monkeypatch.setattr(report, "copy_file", copy_file)
+    report.build_report(tuned, out, carsim=[])  # the real copy: a whole report
+    assert (out / "report.json").is_file() and (out / "history.csv").is_file()

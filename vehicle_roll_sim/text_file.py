@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import shutil
 from pathlib import Path
 
 from vehicle_roll_sim.errors import ParameterError, VrsInputError
@@ -37,3 +38,23 @@ def write_text_file(path: Path | str, text: str, *,
     except OSError as err:
         raise error(f"{path}: cannot write: {err.strerror or err}") from err
     return path
+
+
+def copy_file(source: Path | str, target: Path | str, *,
+              error: type[VrsInputError] = ParameterError) -> Path:
+    """Copy ``source`` to ``target`` (with its times, ``shutil.copy2``) as
+    :func:`write_text_file` writes: staged beside the target and moved into place, so a
+    failure leaves the old target or none; ``error`` names the target and the reason."""
+    target = Path(target)
+    staging = target.with_name(f".{target.name}.{os.getpid()}.tmp")
+    try:
+        try:
+            shutil.copy2(source, staging)
+            os.replace(staging, target)
+        except BaseException:
+            with contextlib.suppress(OSError):
+                staging.unlink(missing_ok=True)
+            raise
+    except OSError as err:
+        raise error(f"{target}: cannot write: {err.strerror or err}") from err
+    return target

@@ -9,11 +9,12 @@ from pathlib import Path
 from typing import Any
 
 from vehicle_roll_sim.cli.options import add_command, add_json_flag
+from vehicle_roll_sim.errors import OutputError
 
 HELP = "write the validation report of a tuning run"
 DESCRIPTION = """
 Write report.html (with its PNG figures and report.json) for a vrs tune or tuner_node result
-directory.
+directory. report.json is written last: a folder that has it holds the whole report.
 """
 
 
@@ -34,8 +35,13 @@ def register(subparsers: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from vehicle_roll_sim.reporting.report import build_report
 
-    numbers = build_report(args.results, args.out, carsim=args.carsim,
-                           carsim_results=args.carsim_results)
+    out = args.out if args.out is not None else args.results
+    try:
+        numbers = build_report(args.results, args.out, carsim=args.carsim,
+                               carsim_results=args.carsim_results)
+    except OSError as err:  # a figure it cannot write (full disk): name the folder
+        raise OutputError(f"{out}: cannot create or fill the report folder: "
+                          f"{err.strerror or err}") from err
     sys.stderr.write(f"vrs report: wrote {numbers['report']} ({len(numbers['figures'])} "
                      "figures)\n")
     if args.json:

@@ -28,7 +28,6 @@ from __future__ import annotations
 import html
 import json
 import math
-import shutil
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -36,13 +35,14 @@ from typing import Any
 
 import numpy as np
 
-from vehicle_roll_sim.errors import SimulationDiverged, VrsInputError
+from vehicle_roll_sim.errors import OutputError, SimulationDiverged, VrsInputError
 from vehicle_roll_sim.paths import shared_carsim_dir
 from vehicle_roll_sim.physics.engine import SimulationResult, simulate
 from vehicle_roll_sim.physics.params import PARAMETER_SPECS, VehicleParameters
 from vehicle_roll_sim.physics.scenarios import SCENARIOS, make_scenario
 from vehicle_roll_sim.reporting.modal import modes_section, polish_section
-from vehicle_roll_sim.text_file import write_text_file
+from vehicle_roll_sim.text_file import copy_file, write_text_file
+from vehicle_roll_sim.tuning.results import prepare_out_dir
 from vehicle_roll_sim.vehicle_file import load_vehicle_file
 
 
@@ -483,7 +483,12 @@ def build_report(
     for required in ("summary.json", "pareto.csv", "history.csv"):
         if not (results / required).is_file():
             raise ReportError(f"{results} is not a tuning result directory: {required} missing")
-    out_dir.mkdir(parents=True, exist_ok=True)
+    out_dir = prepare_out_dir(out_dir)  # created, and a file can be written in it
+    try:  # the old completeness marker goes first: report.json is written last
+        (out_dir / REPORT_JSON).unlink(missing_ok=True)
+    except OSError as err:
+        raise OutputError(f"{out_dir}: cannot create or fill the report folder: "
+                          f"{err.strerror or err}") from err
     summary = _read_json(results / "summary.json")
     facts_file = results / "facts.json"
     extra = dict(extra_facts or {})
@@ -529,7 +534,7 @@ def build_report(
             f"<title>vehicle_roll_sim validation report</title><style>{_CSS}</style></head>"
             f"<body><h1>vehicle_roll_sim: validation report</h1>{headline}<ul>{toc}</ul>"
             f"{body}</body></html>\n")
-    write_text_file(out_dir / REPORT_NAME, page)  # staged, renamed into place
+    write_text_file(out_dir / REPORT_NAME, page, error=OutputError)  # staged, then renamed
     figures = [f for s in sections for f in s.figures]
     numbers: dict[str, Any] = {
         "f1_selected": summary["f1_selected"], "f2_selected": summary["f2_selected"],
@@ -540,10 +545,11 @@ def build_report(
         "modes": modal_numbers, "polish": None if polished is None else polished[2],
         "report": str(out_dir / REPORT_NAME),
     }
-    # last and whole: a folder with report.json holds the complete report
-    write_text_file(out_dir / REPORT_JSON, json.dumps(numbers, indent=2, default=str) + "\n")
     if out_dir.resolve() != results.resolve():
         for name in ("summary.json", "pareto.csv", "history.csv", "selected.yaml"):
             if (results / name).is_file():
-                shutil.copy2(results / name, out_dir / name)
+                copy_file(results / name, out_dir / name, error=OutputError)  # staged
+    # last and whole: a folder with report.json holds the complete report
+    write_text_file(out_dir / REPORT_JSON, json.dumps(numbers, indent=2, default=str) + "\n",
+                    error=OutputError)
     return numbers
