@@ -142,7 +142,9 @@ def test_report_on_a_full_disk_leaves_no_report_json(
         code, stderr = _vrs(capsys, "report", "--results", str(tuned), "--out", str(disk))
         assert code == 2, stderr
         _one_error_line(stderr, f"{disk}", "No space left on device")
-        assert not (disk / "report.json").exists()
+        left = _files(disk)
+        assert "report.json" not in left and "pareto.png" in left, left
+        assert not [name for name in left if name.endswith(".tmp")], left  # no partial PNG
 
 
 def test_report_copies_the_result_files_before_report_json(
@@ -177,3 +179,30 @@ def test_report_copies_the_result_files_before_report_json(
     monkeypatch.setattr(report, "copy_file", copy_file)
     report.build_report(tuned, out, carsim=[])  # the real copy: a whole report
     assert (out / "report.json").is_file() and (out / "history.csv").is_file()
+
+
+# ----------------------------------------------------------------------------- validate
+@needs_carsim
+def test_validate_into_a_read_only_folder_exits_2_before_simulating(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    with tmpfs(tmp_path / "ro", "ro,size=64k") as disk:
+        code, stderr = _vrs(capsys, "validate", str(RUN), "--model", "4dof", "--out",
+                            str(disk))
+        assert code == 2, stderr
+        _one_error_line(stderr, f"{disk}", "Read-only file system")
+        assert "simulating" not in stderr  # refused before the run
+
+
+@needs_carsim
+def test_validate_on_a_full_disk_leaves_no_validation_json(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """48 kB: the overlay plot (about 70 kB) does not fit. The old validation.json goes
+    first; the error names the folder."""
+    with tmpfs(tmp_path / "full", "size=48k") as disk:
+        (disk / "validation.json").write_text("{}\n")
+        code, stderr = _vrs(capsys, "validate", str(RUN), "--model", "4dof", "--out",
+                            str(disk))
+        assert code == 2, stderr
+        _one_error_line(stderr, f"{disk}: cannot create or fill the validation folder: "
+                                "No space left on device")
+        assert _files(disk) == set()  # no validation.json, no partial plot

@@ -17,6 +17,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from vehicle_roll_sim.text_file import staged_path  # noqa: E402
+
 
 def roll_axes() -> tuple[Figure, Axes, Axes]:
     """A figure with the roll-angle axes above the roll-rate axes."""
@@ -49,10 +51,13 @@ def save_roll_figure(
 
 
 def save_figure(path: Path | str, fig: Figure) -> Path:
-    """Lay out, write (PNG, 110 dpi, folder created) and close ``fig``."""
+    """Lay out, write (PNG, 110 dpi, folder created; staged and moved into place: no
+    partial PNG on a full disk) and close ``fig``."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    try:
+        with staged_path(path) as staging:
+            fig.savefig(staging, dpi=110, format="png")
+    finally:
+        plt.close(fig)
     return path

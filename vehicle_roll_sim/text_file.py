@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import os
 import shutil
+from collections.abc import Iterator
 from pathlib import Path
 
 from vehicle_roll_sim.errors import ParameterError, VrsInputError
@@ -58,3 +59,19 @@ def copy_file(source: Path | str, target: Path | str, *,
     except OSError as err:
         raise error(f"{target}: cannot write: {err.strerror or err}") from err
     return target
+
+
+@contextlib.contextmanager
+def staged_path(path: Path | str) -> Iterator[Path]:
+    """A temporary name beside ``path`` to write to (a figure: ``savefig(tmp,
+    format="png")``); moved onto ``path`` when the block ends, removed when it fails."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    staging = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        yield staging
+        os.replace(staging, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            staging.unlink(missing_ok=True)
+        raise

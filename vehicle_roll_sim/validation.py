@@ -39,6 +39,7 @@ from vehicle_roll_sim.errors import CarsimError, VrsError, VrsInputError
 from vehicle_roll_sim.physics.engine import simulate
 from vehicle_roll_sim.physics.params import PARAMETER_NAMES, VehicleParameters
 from vehicle_roll_sim.series import InputSeries
+from vehicle_roll_sim.text_file import staged_path
 from vehicle_roll_sim.tyre_file import suspension_from_mapping, tables_from_mapping
 from vehicle_roll_sim.vehicle_file import load_vehicle_file, write_vehicle_file
 
@@ -547,8 +548,8 @@ def plot_overlay(path: Path | str, validation: RunValidation) -> Path:
         title += f": simulation failed ({validation.error})"
     axes[0].set_title(title, fontsize=9)
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110, format="png")
+    with staged_path(path) as staging:  # no partial PNG on a full disk
+        fig.savefig(staging, dpi=110, format="png")
     return path
 
 

@@ -24,7 +24,7 @@ from vehicle_roll_sim.cli.options import (
     add_json_flag,
     add_physics_flags,
 )
-from vehicle_roll_sim.errors import VrsInputError
+from vehicle_roll_sim.errors import OutputError, VrsInputError
 from vehicle_roll_sim.physics.engine import MODELS
 from vehicle_roll_sim.text_file import write_text_file
 
@@ -71,19 +71,23 @@ def run(args: argparse.Namespace) -> int:
             path, vehicle=vehicle,
             vehicle_source=str(args.vehicle) if args.vehicle is not None else None,
             extended_physics=args.extended_physics))
+    if out is not None:  # before the runs: an output folder it cannot fill exits 2 at once
+        _prepare_out(out)
     results = []
     for item in prepared:
         _log(f"vrs validate: {item.name}: simulating {item.inputs.duration:.2f} s ({args.model}, "
              f"vehicle from {item.vehicle_source})")
         results.append(validation.validate_run(item, model=args.model))
     if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
         stems = validation.file_stems([r.run.name for r in results])
-        results = [
-            dataclasses.replace(
-                r, plot=validation.plot_overlay(out / f"{stem}.png", r))
-            for r, stem in zip(results, stems, strict=True)
-        ]
+        try:
+            results = [
+                dataclasses.replace(
+                    r, plot=validation.plot_overlay(out / f"{stem}.png", r))
+                for r, stem in zip(results, stems, strict=True)
+            ]
+        except OSError as err:  # a plot it cannot write (full disk)
+            raise _output_error(out, err) from err
     failed = [r for r in results if not r.ok]
     report: dict[str, Any] = {
         "command": "validate",
@@ -98,7 +102,8 @@ def run(args: argparse.Namespace) -> int:
         report["validation_json"] = str(out / VALIDATION_FILE)
         # written last and whole (a staged file renamed into place): a folder with
         # validation.json holds every plot of it
-        write_text_file(out / VALIDATION_FILE, json.dumps(report, indent=2) + "\n")
+        write_text_file(out / VALIDATION_FILE, json.dumps(report, indent=2) + "\n",
+                        error=OutputError)
     if args.json:
         sys.stdout.write(json.dumps(report) + "\n")
     else:
@@ -108,3 +113,20 @@ def run(args: argparse.Namespace) -> int:
     for r in failed:
         _log(f"vrs validate: failed: {r.run.name}: {r.error}")
     return 1 if failed else 0
+
+
+def _output_error(out: Path, err: OSError) -> OutputError:
+    return OutputError(f"{out}: cannot create or fill the validation folder: "
+                       f"{err.strerror or err}")
+
+
+def _prepare_out(out: Path) -> None:
+    """Create ``out``, check that a file can be written in it, and remove an old
+    validation.json (the marker of a complete folder, written last)."""
+    from vehicle_roll_sim.tuning.results import prepare_out_dir
+
+    prepare_out_dir(out)
+    try:
+        (out / VALIDATION_FILE).unlink(missing_ok=True)
+    except OSError as err:
+        raise _output_error(out, err) from err

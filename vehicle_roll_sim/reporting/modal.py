@@ -28,6 +28,7 @@ from vehicle_roll_sim.analysis.modes import (
     modal_analysis,
 )
 from vehicle_roll_sim.physics.params import PARAMETER_SPECS, VehicleParameters
+from vehicle_roll_sim.text_file import staged_path
 
 MODES_SPEED_KMH = 70.0
 #: The modes shown in the table, in this order (others are in report.json).
@@ -89,8 +90,11 @@ def _plot_bode(path: Path, analyses: dict[str, ModalAnalysis], pair: tuple[str, 
         ax.grid(True, which="both", alpha=0.3)
     ax_gain.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    try:
+        with staged_path(path) as staging:  # no partial PNG on a full disk
+            fig.savefig(staging, dpi=110, format="png")
+    finally:
+        plt.close(fig)
 
 
 def _carsim_vehicles(runs: Sequence[Path]) -> dict[str, VehicleParameters]:

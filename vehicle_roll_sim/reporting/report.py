@@ -41,7 +41,7 @@ from vehicle_roll_sim.physics.engine import SimulationResult, simulate
 from vehicle_roll_sim.physics.params import PARAMETER_SPECS, VehicleParameters
 from vehicle_roll_sim.physics.scenarios import SCENARIOS, make_scenario
 from vehicle_roll_sim.reporting.modal import modes_section, polish_section
-from vehicle_roll_sim.text_file import copy_file, write_text_file
+from vehicle_roll_sim.text_file import copy_file, staged_path, write_text_file
 from vehicle_roll_sim.tuning.results import prepare_out_dir
 from vehicle_roll_sim.vehicle_file import load_vehicle_file
 
@@ -333,8 +333,11 @@ def _history_section(out: Path, results: Path, summary: dict[str, Any]
     ax.set_title("Hypervolume of the front per generation")
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    fig.savefig(out / "hypervolume.png", dpi=110)
-    plt.close(fig)
+    try:
+        with staged_path(out / "hypervolume.png") as staging:
+            fig.savefig(staging, dpi=110, format="png")
+    finally:
+        plt.close(fig)
     text = (f"<p>Final hypervolume {_fmt(summary['hypervolume'])} (normalised by the reference "
             f"point {[_fmt(v) for v in summary.get('hypervolume_reference_point', [])]} rad, "
             "1.1 times the initial design's objectives, or the first population's worst "
