@@ -206,3 +206,38 @@ def test_validate_on_a_full_disk_leaves_no_validation_json(
         _one_error_line(stderr, f"{disk}: cannot create or fill the validation folder: "
                                 "No space left on device")
         assert _files(disk) == set()  # no validation.json, no partial plot
+
+
+# -------------------------------------------------------------------------------- bench
+def test_bench_into_a_read_only_folder_exits_2_before_running(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    with tmpfs(tmp_path / "ro", "ro,size=64k") as disk:
+        code, stderr = _vrs(capsys, "bench", "--only", "machine_reference", "--out",
+                            str(disk / "bench.json"))
+        assert code == 2, stderr
+        _one_error_line(stderr, f"{disk}", "Read-only file system")
+        assert "targets:" not in stderr  # refused before the benchmarks ran
+
+
+def test_bench_on_a_full_disk_keeps_the_old_file(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str],
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """16 kB: the write probe fits, the (padded, 40 kB) JSON does not; the old file stays
+    whole and the error names the file (it used to be written in place, cut short)."""
+    import vehicle_roll_sim.bench as bench
+
+    real = bench.run_benchmarks
+
+    def padded(*args: object, **kwargs: object) -> dict[str, object]:
+        results = real(*args, **kwargs)  # type: ignore[arg-type]
+        return {**results, "padding": "x" * 40_000}
+
+    monkeypatch.setattr(bench, "run_benchmarks", padded)
+    with tmpfs(tmp_path / "full", "size=16k") as disk:
+        out = disk / "bench.json"
+        out.write_text('{"old": true}\n')
+        code, stderr = _vrs(capsys, "bench", "--only", "machine_reference", "--out", str(out))
+        assert code == 2, stderr
+        _one_error_line(stderr, f"{out}: cannot write: No space left on device")
+        assert out.read_text() == '{"old": true}\n'
+        assert _files(disk) == {"bench.json"}

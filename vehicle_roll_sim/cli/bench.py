@@ -13,7 +13,8 @@ from pathlib import Path
 from typing import Any
 
 from vehicle_roll_sim.cli.options import add_command, add_json_flag
-from vehicle_roll_sim.errors import VrsInputError
+from vehicle_roll_sim.errors import OutputError, VrsInputError
+from vehicle_roll_sim.text_file import write_text_file
 
 HELP = "performance benchmarks"
 DESCRIPTION = """
@@ -51,6 +52,16 @@ def _check(args: argparse.Namespace) -> None:
         raise VrsInputError(f"--generations {args.generations}: must be at least 1")
 
 
+def _check_out(out: Path) -> None:
+    """``--out``'s folder can be created and a file written in it (OutputError naming it
+    and the reason when not); ``--out`` is not a folder."""
+    from vehicle_roll_sim.tuning.results import prepare_out_dir
+
+    if out.is_dir():
+        raise OutputError(f"--out {out}: is a directory (a file name is needed)")
+    prepare_out_dir(out.parent)
+
+
 def _shown(value: Any) -> str:
     return f"{value:.6g}" if isinstance(value, float) else str(value)
 
@@ -73,6 +84,8 @@ def run(args: argparse.Namespace) -> int:
     from vehicle_roll_sim.bench import run_benchmarks
 
     _check(args)
+    if args.out:  # before the benchmarks: a file it cannot write exits 2 at once
+        _check_out(args.out)
     try:
         results = run_benchmarks(args.only, repeats=args.repeats, duration=args.duration,
                                  generations=args.generations)
@@ -81,9 +94,8 @@ def run(args: argparse.Namespace) -> int:
                             "(make bench installs requirements-bench.txt)") from err
     sys.stderr.write(_table(results))
     text = json.dumps(results, indent=None)
-    if args.out:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(text + "\n")
+    if args.out:  # staged and moved into place: the old file or the whole new one
+        write_text_file(args.out, text + "\n", error=OutputError)
     if args.json or not args.out:
         sys.stdout.write(text + "\n")
     return 0
