@@ -39,8 +39,9 @@ from typing import Any
 import numpy as np
 import scipy.optimize
 
-from vehicle_roll_sim.errors import TuningConfigError
+from vehicle_roll_sim.errors import OutputError, TuningConfigError
 from vehicle_roll_sim.physics.engine import simulate_batch
+from vehicle_roll_sim.text_file import write_text_file
 from vehicle_roll_sim.tuning.design import BenchmarkCase, TuningSetup
 from vehicle_roll_sim.tuning.objectives import DIVERGED_OBJECTIVE
 from vehicle_roll_sim.tuning.runner import TuningRun
@@ -297,7 +298,7 @@ def write_polish(out_dir: Path | str, setup: TuningSetup, result: PolishResult, 
                        tyre_tables=chosen.tyre_tables,
                        suspension_tables=chosen.suspension_tables)
     info["polished_file"] = str(out / POLISHED_NAME)
-    (out / POLISH_JSON).write_text(json.dumps(info, indent=2) + "\n")
+    write_text_file(out / POLISH_JSON, json.dumps(info, indent=2) + "\n", error=OutputError)
     return info
 
 
@@ -307,14 +308,13 @@ def polish_step(out_dir: Path | str, run: TuningRun, *, settings: PolishSettings
     ``polished.yaml`` and ``polish.json`` and add the polish to ``summary.json`` (key
     ``polish``); returns what polish.json holds."""
     result = polish_run(run, settings=settings, workers=workers)
+    remove_polish(out_dir)  # a failure part-way leaves no earlier run's polish files
     info = write_polish(out_dir, run.setup, result, config_source=config_source)
     summary_path = Path(out_dir) / "summary.json"
-    if summary_path.is_file():
+    if summary_path.is_file():  # staged and moved into place, as every result file
         summary = json.loads(summary_path.read_text())
         summary["polish"] = info
-        tmp = summary_path.with_name(f".{summary_path.name}.polish.tmp")
-        tmp.write_text(json.dumps(summary, indent=2) + "\n")
-        tmp.replace(summary_path)
+        write_text_file(summary_path, json.dumps(summary, indent=2) + "\n", error=OutputError)
     return info
 
 
