@@ -48,6 +48,8 @@ REPO = Path(__file__).resolve().parents[1]
     ("TSTEP 500 ; ms", "TSTEP = 500 ms (= 0.5 s) is outside [1e-06, 0.1] s"),
     ("OPT_TIRE_LAG_ALPHA(1,1) on", "OPT_TIRE_LAG_ALPHA(1,1) = 'on' is not a number; allowed: "
                                    "a whole number in [0, 1] -"),
+    ("H_WC(2,1) -325 ; mm", "H_WC(2,1) = -325 mm (= -0.325 m) is outside [0.05, 5] m"),
+    ("A_TOE(1,2) 45 ; deg", "A_TOE(1,2) = 45 deg (= 0.785398 rad) is outside [-0.5, 0.5] rad"),
 ])
 def test_bad_values_are_refused_with_line_and_range(line: str, expected: str) -> None:
     text = f"TITLE probe\nM_SU 1270 ; kg\n{line}\n"
@@ -104,10 +106,10 @@ def test_optional_keyword_that_is_not_a_number_falls_back_saying_so() -> None:
 
 
 def test_a_needed_keyword_that_is_not_a_number_is_refused() -> None:
-    par = parse_par_text("M_SU 1270 ; kg\nH_WC(1,1) 3o0 ; mm\n", path="probe.par")
-    with pytest.raises(CarsimError, match=r"^probe\.par: line 2: H_WC\(1,1\) = '3o0' is not "
-                                          r"a number$"):
-        Reducer(par).scalar("H_WC", (1, 1), (1, 0, 0, 0))
+    par = parse_par_text("M_SU 1270 ; kg\nKGAMMA_COEFFICIENT(1,1) 3o0\n", path="probe.par")
+    with pytest.raises(CarsimError, match=r"^probe\.par: line 2: KGAMMA_COEFFICIENT\(1,1\) = "
+                                          r"'3o0' is not a number$"):
+        Reducer(par).scalar("KGAMMA_COEFFICIENT", (1, 1), (1, 1, -2, -1))
 
 
 def _probe_par(tmp_path: Path, run: Path, keyword: str, value: str) -> tuple[Path, int]:

@@ -165,7 +165,7 @@ VALUE_RANGES: dict[str, tuple[float, float, str]] = {
     "FS_STATIC": (-1e7, 1e7, "N"),
     "SPRING_COMP_BETA": (0.0, 1.0, "m"),
     "SPRING_EXT_BETA": (0.0, 1.0, "m"),
-    # read by the extended import; their SI unit (m2, m, s, -) is the dimension expected
+    # read by the extended import; their SI unit (m2, m, s, rad, -) is the dimension expected
     "AREA_AERO": (0.01, 100.0, "m2"),
     "L_REF_AERO": (0.01, 100.0, "m"),
     "X_REF_AERO": (-30.0, 30.0, "m"),
@@ -176,6 +176,9 @@ VALUE_RANGES: dict[str, tuple[float, float, str]] = {
     "INSTALL_POWERTRAIN": (0.0, 7.0, "-"),  # 0 simple, 1 FWD, 2 RWD, 3 AWD, ..., 7 AVL Cruise
     "TSTEP": (1e-6, 0.1, "s"),
     "OPT_TIRE_LAG_ALPHA": (0.0, 1.0, "-"),
+    "H_WC": (0.05, 5.0, "m"),
+    "A_TOE": (-0.5, 0.5, "rad"),  # about +-29 deg
+    "A_CAMBER": (-0.5, 0.5, "rad"),
 }
 # Keywords of VALUE_RANGES whose value must also be a whole number (an option).
 INTEGER_KEYWORDS = frozenset({"INSTALL_POWERTRAIN", "OPT_TIRE_LAG_ALPHA"})

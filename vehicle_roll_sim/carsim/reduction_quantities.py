@@ -111,7 +111,7 @@ class Reducer:
         self, name: str, index: tuple[int, ...], dim: Dimension, *, calc: bool = False
     ) -> Quantity:
         entry = self.par.calc(name, *index) if calc else self.par.get(name, *index)
-        if entry is None:
+        if entry is None or (calc and entry.value is None):  # CarSim could not calculate it
             raise Missing(keyword_text(name, index))
         if entry.value is None:
             raise not_a_number(self.par, entry)
