@@ -55,12 +55,17 @@ def _files(folder: Path) -> set[str]:
 @needs_carsim
 def test_import_carsim_on_a_full_disk_leaves_no_bag_without_vehicle_yaml(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """800 kB: the bag (mcap 434 kB, metadata 343 kB) fits, vehicle_tyres.yaml does not.
-    The bag used to be renamed into place first, without vehicle.yaml."""
-    with tmpfs(tmp_path / "full", "size=800k") as disk:
+    """A disk on which the bag (mcap and metadata.yaml, about 780 kB) fits, with 8 kB to
+    spare: vehicle.yaml (17 kB) and its tyre tables do not. The bag used to be renamed into
+    place first, then vehicle.yaml written beside it."""
+    whole = tmp_path / "whole"
+    assert _vrs(capsys, "import-carsim", str(RUN), "--out", str(whole))[0] == 0
+    pages = sum(-(-p.stat().st_size // 4096) for p in whole.iterdir()
+                if not p.name.startswith("vehicle"))
+    with tmpfs(tmp_path / "full", f"size={4 * pages + 8}k") as disk:
         code, stderr = _vrs(capsys, "import-carsim", str(RUN), "--out", str(disk / "bag"))
         assert code == 2, stderr
-        _one_error_line(stderr, f"{disk / 'bag'}", "No space left on device")
+        _one_error_line(stderr, f"{disk / 'bag'}/vehicle", "No space left on device")
         assert _files(disk) == set()  # no bag, no staging folder
 
 
