@@ -177,3 +177,24 @@ def test_import_carsim_says_which_optional_value_fell_back(
     params = read_vehicle_file(out / "vehicle.yaml")
     assert "drive_front_share" not in params
     assert params["drag_area"] > 0.0
+
+
+@pytest.mark.skipif(not RUN.is_dir(), reason="../shared/carsim not present")
+def test_a_reduced_parameter_outside_the_models_range_exits_2(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Each value in its keyword's range, but the parameter they give outside the model's
+    (``vrs simulate`` would refuse the vehicle.yaml): exit 2 at the import, naming the
+    parameter, the keywords and lines it came from and the model's range."""
+    par, line = _probe_par(tmp_path, RUN, "FX_AERO_SHAPING_GAIN", "100")
+    out = tmp_path / "bag"
+    code = cli.main(["import-carsim", str(RUN), "--par", str(par), "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert err.count("\n") == 1, err
+    where, _, message = err.partition(": drag_area = ")
+    assert where.startswith(f"vrs import-carsim: error: {par}: lines 170, ")
+    assert f" {line}," in where  # FX_AERO_SHAPING_GAIN's line, among the others
+    assert message.startswith("66 m^2 (from AREA_AERO, SLIP_START_FX_AERO, ")
+    assert "FX_AERO_SHAPING_GAIN" in message
+    assert message.endswith(") is outside the model's range [0, 20] m^2\n")
+    assert not out.exists()

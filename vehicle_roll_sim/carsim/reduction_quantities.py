@@ -24,10 +24,17 @@ from typing import Any
 
 import numpy as np
 
-from vehicle_roll_sim.carsim.par_file import ParEntry, ParFile, keyword_text, not_a_number
+from vehicle_roll_sim.carsim.par_file import (
+    BadValue,
+    ParEntry,
+    ParFile,
+    keyword_text,
+    not_a_number,
+)
 from vehicle_roll_sim.carsim.units import DIMENSIONLESS as RATIO
 from vehicle_roll_sim.carsim.units import Dimension, UnitError, parse_unit
 from vehicle_roll_sim.errors import CarsimError, VrsWarning
+from vehicle_roll_sim.physics.params import PARAMETER_SPECS
 
 MASS: Dimension = (0, 1, 0, 0)
 INERTIA: Dimension = (2, 1, 0, 0)
@@ -311,9 +318,20 @@ class Reduction:
     def put(
         self, name: str, value: float, inputs: list[dict[str, Any]], rule: str, si_unit: str
     ) -> None:
-        """Record a parameter (SI) and its provenance; a non-finite value is an error."""
+        """Record a parameter (SI) and its provenance; a non-finite value, or one outside
+        the model's range of the parameter (``PARAMETER_SPECS``: ``vrs simulate`` would
+        refuse the vehicle file), is an error naming the keywords and lines it came from."""
         if not math.isfinite(value):
             raise CarsimError(f"{self.par.path}: {name}: rule gives a non-finite value ({rule})")
+        spec = PARAMETER_SPECS.get(name)
+        if spec is not None and not spec.minimum <= value <= spec.maximum:
+            lines = sorted({int(i["line"]) for i in inputs if isinstance(i.get("line"), int)})
+            where = (f"line{'s' if len(lines) > 1 else ''} {', '.join(map(str, lines))}: "
+                     if lines else "")
+            keywords = ", ".join(dict.fromkeys(str(i["keyword"]) for i in inputs)) or rule
+            raise BadValue(f"{self.par.path}: {where}{name} = {value:g} {spec.unit} (from "
+                           f"{keywords}) is outside the model's range [{spec.minimum:g}, "
+                           f"{spec.maximum:g}] {spec.unit}")
         self.params[name] = float(value)
         self.provenance[name] = provenance(value, inputs, rule, si_unit, self.par.path)
 
