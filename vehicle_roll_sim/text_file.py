@@ -2,23 +2,27 @@
 
 :func:`write_text_file` writes to a temporary file beside the target and moves it into
 place (``os.replace``), so a failure part-way leaves no half-written file behind. The
-vehicle file and the tyre table file are written with it.
+vehicle file, the tyre table file, the simulation CSV and the result files of ``vrs bench``
+and ``vrs validate`` are written with it.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
+import shutil
+from collections.abc import Iterator
 from pathlib import Path
 
-from vehicle_roll_sim.errors import ParameterError
+from vehicle_roll_sim.errors import ParameterError, VrsInputError
 
 
-def write_text_file(path: Path | str, text: str) -> Path:
+def write_text_file(path: Path | str, text: str, *,
+                    error: type[VrsInputError] = ParameterError) -> Path:
     """Write ``text`` (UTF-8) to ``path``, creating its folder; returns the path.
 
-    :class:`ParameterError` names the path when the file cannot be written (the files
-    written here are parameter files).
+    ``error`` (:class:`ParameterError` by default: the parameter files) names the path
+    and the reason when the file cannot be written (read-only, full disk).
     """
     path = Path(path)
     staging = path.with_name(f".{path.name}.{os.getpid()}.tmp")
@@ -33,5 +37,41 @@ def write_text_file(path: Path | str, text: str) -> Path:
                 staging.unlink(missing_ok=True)
             raise
     except OSError as err:
-        raise ParameterError(f"{path}: cannot write: {err.strerror or err}") from err
+        raise error(f"{path}: cannot write: {err.strerror or err}") from err
     return path
+
+
+def copy_file(source: Path | str, target: Path | str, *,
+              error: type[VrsInputError] = ParameterError) -> Path:
+    """Copy ``source`` to ``target`` (with its times, ``shutil.copy2``) as
+    :func:`write_text_file` writes: staged beside the target and moved into place, so a
+    failure leaves the old target or none; ``error`` names the target and the reason."""
+    target = Path(target)
+    staging = target.with_name(f".{target.name}.{os.getpid()}.tmp")
+    try:
+        try:
+            shutil.copy2(source, staging)
+            os.replace(staging, target)
+        except BaseException:
+            with contextlib.suppress(OSError):
+                staging.unlink(missing_ok=True)
+            raise
+    except OSError as err:
+        raise error(f"{target}: cannot write: {err.strerror or err}") from err
+    return target
+
+
+@contextlib.contextmanager
+def staged_path(path: Path | str) -> Iterator[Path]:
+    """A temporary name beside ``path`` to write to (a figure: ``savefig(tmp,
+    format="png")``); moved onto ``path`` when the block ends, removed when it fails."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    staging = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        yield staging
+        os.replace(staging, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            staging.unlink(missing_ok=True)
+        raise
