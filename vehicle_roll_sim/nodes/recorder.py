@@ -2,18 +2,23 @@
 available from the PyPI wheels): ``vrs record`` and the ``recorder_node`` executable.
 
 Each topic is subscribed with ``raw=True`` (the CDR bytes as they came over DDS, keep last
-1000) once it has a publisher, as ``ros2 bag record`` does: the subscription's QoS
-follows the publishers' (reliable unless one is best effort, transient local when all
-are, so a latched sample is recorded too), and every publisher's offered QoS goes into
-the topic's ``offered_qos_profiles`` in metadata.yaml and the MCAP channel, so that
-``ros2 bag play`` offers the same QoS again (a transient-local topic stays transient
-local). The topics are looked at every 0.1 s until each has a publisher; one that never
-gets one is still listed in the bag, without QoS. The messages are written unchanged with
-rosbags' rosbag2 writer; the connection's message definition comes from
-:func:`vehicle_roll_sim.msg_types.make_typestore` (our types plus rosbags' built-in ROS 2
-types such as ``sensor_msgs/msg/Imu``). The log time of a message is its reception time
-on the node's clock. The result reads back with rosbags, the mcap library and
-``ros2 bag play``.
+10000: a lockstep replay delivers 4-6k samples per second, faster than a Python recorder
+writes them, so the reader's history holds the burst) once it has a publisher, as ``ros2 bag
+record`` does: the subscription's QoS follows the publishers' (reliable unless one is best
+effort, transient local when all are, so a latched sample is recorded too), and every
+publisher's offered QoS goes into the topic's ``offered_qos_profiles`` in metadata.yaml and
+the MCAP channel, so that ``ros2 bag play`` offers the same QoS again (a transient-local
+topic stays transient local). The topics are looked at every 0.1 s until each has a
+publisher; one that never gets one is still listed in the bag, without QoS. The messages are
+written unchanged with rosbags' rosbag2 writer; the connection's message definition comes
+from :func:`vehicle_roll_sim.msg_types.make_typestore` (our types plus rosbags' built-in ROS
+2 types such as ``sensor_msgs/msg/Imu``). The log time of a message is its reception time on
+the node's clock. The result reads back with rosbags, the mcap library and ``ros2 bag
+play``.
+
+The subscriptions' callbacks only queue what arrives (with its reception time); one writer
+thread writes it in order, so a slow disk (a chunk's fsync) never keeps the executor (Kilted's
+EventsExecutor, Jazzy's single-threaded one) from taking the samples.
 
 Crash safety: the MCAP file is written by :func:`vehicle_roll_sim.mcap_storage.crash_safe_writer`,
 which closes the open chunk and ``fsync``-s the file once its oldest message has waited
@@ -37,6 +42,7 @@ Parameters of ``recorder_node``: ``out`` (string, the bag directory to create),
 from __future__ import annotations
 
 import importlib
+import queue
 import signal
 import threading
 import time
@@ -44,7 +50,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import Executor, SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
@@ -54,10 +61,10 @@ from vehicle_roll_sim.mcap_storage import DEFAULT_MAX_BUFFER_S, crash_safe_write
 from vehicle_roll_sim.msg_types import make_typestore
 from vehicle_roll_sim.nodes import parameters as prm
 from vehicle_roll_sim.nodes.recorder_topics import DEFAULT_TOPICS, KNOWN_TYPES
-from vehicle_roll_sim.nodes.spin import ros_session, run_node
+from vehicle_roll_sim.nodes.spin import events_executor_reliable, ros_session, run_node
 
 NODE_NAME = "recorder_node"
-RECORD_DEPTH = 1000
+RECORD_DEPTH = 10_000  # a lockstep replay bursts 4-6k samples/s at the recorder
 DRAIN_QUIET_S = 0.3
 DRAIN_MAX_S = 3.0
 DRAIN_WAIT_S = 0.02
@@ -155,7 +162,16 @@ class RecorderNode(Node):
         except OSError as err:
             raise BagError(f"{path}: cannot create: {err.strerror or err}") from err
         self._closed = False
-        self.create_timer(check, self._flush_due)
+        self._writer_closed = False
+        # the callbacks only queue what arrives; this thread writes it (and closes and
+        # fsyncs the chunks), so a slow disk never keeps the executor from taking the
+        # subscriptions' samples (a keep-last reader loses what it does not take in time)
+        self._queue: queue.SimpleQueue[tuple[str, int, bytes] | None] = queue.SimpleQueue()
+        self._write_error: BaseException | None = None
+        self._check_s = check
+        self._thread = threading.Thread(target=self._write_loop, name="recorder-writer",
+                                        daemon=True)
+        self._thread.start()
         self.last_message = time.monotonic()
         self._connections: dict[str, Any] = {}
         self._types = types
@@ -214,29 +230,57 @@ class RecorderNode(Node):
         return types
 
     def _make_callback(self, name: str) -> Any:
+        topic = self._topic_of[name]
+
         def callback(data: bytes) -> None:
-            stamp = self.get_clock().now().nanoseconds
-            with self._lock:
-                if self._closed:
-                    return
-                self._writer.write(self._connections[name], stamp, data)
-                self.counts[self._topic_of[name]] += 1
-                self.last_message = time.monotonic()
+            if self._write_error is not None:
+                raise BagError(f"{self.path}: cannot write: {self._write_error}")
+            if self._closed:
+                return
+            self._queue.put((name, self.get_clock().now().nanoseconds, data))
+            self.counts[topic] += 1
+            self.last_message = time.monotonic()
         return callback
 
-    def _flush_due(self) -> None:
-        with self._lock:
-            if not self._closed:
-                self._writer.storage.flush_due()
+    def _write_loop(self) -> None:
+        """Write the queued messages in order; between them, close the chunk that is due
+        (the crash-safety bound). Ends at the None the close puts last."""
+        while True:
+            try:
+                item = self._queue.get(timeout=self._check_s)
+                idle = False
+            except queue.Empty:
+                item, idle = None, True
+            try:
+                with self._lock:
+                    if item is None and not idle:
+                        return
+                    if item is not None:
+                        name, stamp, data = item
+                        if self._write_error is None:
+                            self._writer.write(self._connections[name], stamp, data)
+                    elif self._write_error is None:
+                        self._writer.storage.flush_due()
+            except Exception as err:  # a full disk: stop writing, say so, keep draining
+                if self._write_error is None:
+                    self._write_error = err
+                    self.get_logger().error(f"{self.path}: cannot write: {err}")
 
     @property
     def total(self) -> int:
         return sum(self.counts.values())
 
     def close(self) -> None:
+        if not self._closed:
+            self._closed = True
+            self._queue.put(None)  # after everything that has arrived
+            self._thread.join()
         with self._lock:
-            if not self._closed:
-                self._closed = True
+            if not self._writer_closed:
+                self._writer_closed = True
+                if self._write_error is not None:
+                    self._writer.storage.abort()
+                    raise BagError(f"{self.path}: cannot write: {self._write_error}")
                 for name in self._waiting:  # never published: listed, without QoS
                     self._writer.add_connection(self._topic_of[name], self._types[name],
                                                 typestore=self._store)
@@ -275,7 +319,10 @@ def _record(node: RecorderNode, stop: threading.Event, duration: float | None = 
             ) -> dict[str, int]:
     """Take messages until ``stop`` is set (or ``duration`` s), then what has arrived
     already, and close the bag; messages per topic."""
-    executor = SingleThreadedExecutor(context=node.context)
+    # Kilted's EventsExecutor takes each sample without rebuilding a wait set (about 3x
+    # the messages per second); Jazzy's lost samples in lockstep replays (spin.py)
+    executor: Executor = (EventsExecutor(context=node.context) if events_executor_reliable()
+                          else SingleThreadedExecutor(context=node.context))
     executor.add_node(node)
     try:
         deadline = None if duration is None else time.monotonic() + duration
