@@ -7,31 +7,16 @@ test/test_tuning_output.py."""
 
 from __future__ import annotations
 
-import contextlib
-import subprocess
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from test_tuning_output import tmpfs
 
 from vehicle_roll_sim import cli
 
 CARSIM = Path(__file__).resolve().parents[2] / "shared" / "carsim"
 RUN = CARSIM / "export_csv_dlc120_cclass"
 needs_carsim = pytest.mark.skipif(not RUN.is_dir(), reason="../shared/carsim not present")
-
-
-@contextlib.contextmanager
-def tmpfs(path: Path, options: str) -> Iterator[Path]:
-    path.mkdir()
-    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", options, "tmpfs", str(path)],
-                             capture_output=True, text=True, check=False)
-    if mounted.returncode != 0:
-        pytest.skip(f"cannot mount a tmpfs here: {mounted.stderr.strip()}")
-    try:
-        yield path
-    finally:
-        subprocess.run(["umount", "-l", str(path)], check=False)
 
 
 def _vrs(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, str]:

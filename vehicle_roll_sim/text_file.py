@@ -25,17 +25,9 @@ def write_text_file(path: Path | str, text: str, *,
     and the reason when the file cannot be written (read-only, full disk).
     """
     path = Path(path)
-    staging = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        try:
-            with staging.open("w", encoding="utf-8") as handle:
-                handle.write(text)
-            os.replace(staging, path)
-        except BaseException:
-            with contextlib.suppress(OSError):
-                staging.unlink(missing_ok=True)
-            raise
+        with staged_path(path) as staging, staging.open("w", encoding="utf-8") as handle:
+            handle.write(text)
     except OSError as err:
         raise error(f"{path}: cannot write: {err.strerror or err}") from err
     return path
@@ -47,15 +39,9 @@ def copy_file(source: Path | str, target: Path | str, *,
     :func:`write_text_file` writes: staged beside the target and moved into place, so a
     failure leaves the old target or none; ``error`` names the target and the reason."""
     target = Path(target)
-    staging = target.with_name(f".{target.name}.{os.getpid()}.tmp")
     try:
-        try:
+        with staged_path(target) as staging:
             shutil.copy2(source, staging)
-            os.replace(staging, target)
-        except BaseException:
-            with contextlib.suppress(OSError):
-                staging.unlink(missing_ok=True)
-            raise
     except OSError as err:
         raise error(f"{target}: cannot write: {err.strerror or err}") from err
     return target
