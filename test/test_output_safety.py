@@ -10,7 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from test_tuning_output import tmpfs
+from test_tuning_output import _one_error_line, tmpfs
 
 from vehicle_roll_sim import cli
 
@@ -22,14 +22,6 @@ needs_carsim = pytest.mark.skipif(not RUN.is_dir(), reason="../shared/carsim not
 def _vrs(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, str]:
     code = cli.main(list(args))
     return code, capsys.readouterr().err
-
-
-def _one_error_line(stderr: str, *needles: str) -> None:
-    errors = [line for line in stderr.splitlines() if ": error:" in line]
-    assert len(errors) == 1, stderr
-    assert "Traceback" not in stderr
-    for needle in needles:
-        assert needle in errors[0], errors[0]
 
 
 def _files(folder: Path) -> set[str]:
