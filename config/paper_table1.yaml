@@ -60,6 +60,7 @@
     max_brake_torque: 8000.0
     roll_gravity_4dof: 0.0
     lateral_roll_coupling: 0.0  # 1: the sprung CG swings with the roll (CarSim --extended-physics)
+    longitudinal_pitch_coupling: 0.0  # 1: the sprung CG swings with the pitch (CarSim --extended-physics)
     toe_jounce_front: 0.0  # bump steer, front: toe-in of a wheel per unit jounce (suspen
     toe_jounce_rear: 0.0  # bump steer, rear: toe-in of a wheel per unit jounce (with bo
     camber_jounce_front: 0.0  # camber change of a front wheel against the body per unit jou

@@ -273,6 +273,8 @@ def test_cclass_roll_mode_as_the_readme_says(tmp_path: Path,
     assert find_mode(extended.modes, "yaw/sideslip").natural_frequency_hz > 0.5
     # session 6's inclined roll axis and contact scrub couple the tyres' lateral forces
     # into the roll mode (5.305 Hz, zeta 0.349 before them); session 7's anti-squat and
-    # anti-dive levers couple the tyres' longitudinal forces into it (5.3184 before them)
-    assert extended.roll.natural_frequency_hz == pytest.approx(5.3186, abs=0.0001)
-    assert extended.roll.damping_ratio == pytest.approx(0.355, abs=0.0005)
+    # anti-dive levers couple the tyres' longitudinal forces into it (5.3184 before them);
+    # session 8's wheels swinging with their axle roll (and the pitch coupling) take the
+    # unsprung masses' lateral inertia out of the body's roll (5.3186 Hz, zeta 0.355 before)
+    assert extended.roll.natural_frequency_hz == pytest.approx(5.5568, abs=0.0001)
+    assert extended.roll.damping_ratio == pytest.approx(0.353, abs=0.0005)

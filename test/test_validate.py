@@ -376,10 +376,10 @@ def test_failed_simulation_exits_1_and_reports_the_others(
 # (None: the run has no Ay), with the default (extended) import. Pinned within 0.3 % / 0.002
 # so a change to the physics or the import that moves them is seen and the table updated.
 FIDELITY_PINS = {
-    "dlc120_dclass": (4.1, 0.997, 4.1),
-    "export_csv_dlc120_cclass": (3.1, 0.998, 3.6),
-    "twist_road_6kmh_pickup": (0.9, 1.000, None),
-    "vhf_rough_road_accel": (5.4, 0.988, 15.8),
+    "dlc120_dclass": (4.0, 0.997, 4.0),
+    "export_csv_dlc120_cclass": (3.2, 0.998, 3.7),
+    "twist_road_6kmh_pickup": (1.1, 1.000, None),
+    "vhf_rough_road_accel": (4.0, 0.994, 11.9),
 }
 
 

@@ -24,19 +24,19 @@ rosbag2_bagfile_information:
       1.65, "tyre_longitudinal_curvature": 0.0, "rolling_resistance": 0.012, "steering_ratio":
       16.0, "drag_area": 0.65, "drive_front_share": 1.0, "brake_front_share": 0.65,
       "speed_controller_gain": 2.0, "max_drive_torque": 3000.0, "max_brake_torque":
-      8000.0, "roll_gravity_4dof": 0.0, "lateral_roll_coupling": 0.0, "toe_jounce_front":
-      0.0, "toe_jounce_rear": 0.0, "camber_jounce_front": 0.0, "camber_jounce_rear":
-      0.0, "tyre_camber_stiffness": 0.0, "solid_axle_front": 0.0, "solid_axle_rear":
-      0.0, "spring_track_front": 0.0, "spring_track_rear": 0.0, "damper_track_front":
-      0.0, "damper_track_rear": 0.0, "contact_lean_radius": 0.0, "unsprung_cg_height_front":
-      0.0, "unsprung_cg_height_rear": 0.0, "inclined_roll_axis": 0.0, "contact_scrub":
-      0.0, "wheel_advance_front": 0.0, "wheel_advance_rear": 0.0, "wheel_dive_front":
-      0.0, "wheel_dive_rear": 0.0, "static_toe_front": 0.0, "static_toe_rear": 0.0,
-      "static_camber_front": 0.0, "static_camber_rear": 0.0, "steer_compliance_fy_front":
-      0.0, "steer_compliance_fy_rear": 0.0, "steer_compliance_mz_front": 0.0, "steer_compliance_mz_rear":
-      0.0, "camber_compliance_fy_front": 0.0, "camber_compliance_fy_rear": 0.0, "lateral_compliance_front":
-      0.0, "lateral_compliance_rear": 0.0, "lift_area_front": 0.0, "lift_area_rear":
-      0.0}'
+      8000.0, "roll_gravity_4dof": 0.0, "lateral_roll_coupling": 0.0, "longitudinal_pitch_coupling":
+      0.0, "toe_jounce_front": 0.0, "toe_jounce_rear": 0.0, "camber_jounce_front":
+      0.0, "camber_jounce_rear": 0.0, "tyre_camber_stiffness": 0.0, "solid_axle_front":
+      0.0, "solid_axle_rear": 0.0, "spring_track_front": 0.0, "spring_track_rear":
+      0.0, "damper_track_front": 0.0, "damper_track_rear": 0.0, "contact_lean_radius":
+      0.0, "unsprung_cg_height_front": 0.0, "unsprung_cg_height_rear": 0.0, "inclined_roll_axis":
+      0.0, "contact_scrub": 0.0, "wheel_advance_front": 0.0, "wheel_advance_rear":
+      0.0, "wheel_dive_front": 0.0, "wheel_dive_rear": 0.0, "static_toe_front": 0.0,
+      "static_toe_rear": 0.0, "static_camber_front": 0.0, "static_camber_rear": 0.0,
+      "steer_compliance_fy_front": 0.0, "steer_compliance_fy_rear": 0.0, "steer_compliance_mz_front":
+      0.0, "steer_compliance_mz_rear": 0.0, "camber_compliance_fy_front": 0.0, "camber_compliance_fy_rear":
+      0.0, "lateral_compliance_front": 0.0, "lateral_compliance_rear": 0.0, "lift_area_front":
+      0.0, "lift_area_rear": 0.0}'
   duration:
     nanoseconds: 10000000000
   files:

@@ -233,7 +233,11 @@ def _inertias_about_the_model_axes(r: Reduction) -> None:
         r.put("pitch_inertia", params["pitch_inertia"] + m_s * h_cg * h_cg, pitch["inputs"],
               "IYY_SU + M_SU H_CG_SU^2 (about the ground under the CG)", "kg m^2")
     r.put("lateral_roll_coupling", 1.0, [], "on: IXX_SU is a CarSim body's own inertia, "
-          "the CG's swing is the coupling term", "1")
+          "the CG's swing is the coupling term (and the independent wheels' swing with their "
+          "axle roll, at their CG height)", "1")
+    if "pitch_inertia" in params:
+        r.put("longitudinal_pitch_coupling", 1.0, [], "on: IYY_SU is a CarSim body's own "
+              "inertia, the CG's swing with the pitch is the coupling term", "1")
     if "roll_centre_height_front" in params and "roll_centre_height_rear" in params:
         # CarSim's links hold each axle at its own kinematic roll centre
         inputs = [*r.provenance["roll_centre_height_front"]["inputs"],

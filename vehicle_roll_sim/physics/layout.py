@@ -150,7 +150,7 @@ K_SPEED_GAIN = 47
 K_MAX_DRIVE = 48
 K_MAX_BRAKE = 49
 K_TYRE_MODEL = 50  # 0: Magic Formula (the tyre block), 1: table tyre (the table block)
-K_LATERAL_ROLL_COUPLING = 51  # 1: m a_y - m_s h phi'' = sum Fy
+K_LATERAL_ROLL_COUPLING = 51  # 1: m a_y - m_s h phi'' - sum M_a h_u phi_a'' = sum Fy
 K_TOE_FRONT = 52  # rad/m, toe-in per jounce (front: only where the wheel angle is derived)
 K_TOE_REAR = 53
 K_CAMBER_FRONT = 54  # rad/m, camber (top outward) per jounce
@@ -187,7 +187,9 @@ K_CONTACT_SCRUB = 82
 #: carrier's pitch per unit jounce (rad/m): the anti-squat and anti-dive lever of Fx
 K_WHEEL_ADVANCE = 83
 K_WHEEL_DIVE = 85
-K_TYRE = 87  # Magic Formula tyre block
+#: 1: m a_x + m_s h_cg theta'' = sum Fx (the sprung CG swings with the pitch)
+K_LONGITUDINAL_PITCH_COUPLING = 87
+K_TYRE = 88  # Magic Formula tyre block
 N_COEFFICIENTS = K_TYRE + N_TYRE_COEFFICIENTS
 #: A table-tyre vehicle's table block (tyre_table.TyreTables.packed) follows at N_COEFFICIENTS.
 K_TYRE_TABLE = N_COEFFICIENTS

@@ -34,8 +34,18 @@ Model (body frame, REP 103 axes, small roll and pitch angles):
 * Spring hysteresis (suspension tables with a band): each spring's force is its midline
   curve plus ``w b(delta)``, ``w`` its place in the band (a state), which moves toward +1
   compressing and -1 extending exponentially with the deflection (``suspension_table.py``).
+* With ``lateral_roll_coupling`` the sprung CG swings sideways with the roll, ``-h phi``, and
+  an independent axle's wheels (with ``unsprung_cg_height_<axle>`` h_u) with their axle roll
+  ``phi_a = (z_uL - z_uR) / track`` about their contacts, ``-h_u phi_a``; all are solved
+  together: ``m a_y - m_s h phi'' - sum M_a h_u phi_a'' = sum Fy``, ``I_xx phi'' = M + m_s h
+  a_y``, ``M_a (track^2 / 4 + h_u^2) phi_a'' = Q_a + M_a h_u (a_y + g sin phi_a)`` (M_a the
+  axle's unsprung mass, Q_a its wheels' vertical forces' moment). Where the springs do not
+  move (a rough road's 5-15 Hz) the wheels roll with the body and the body rolls nearly about
+  its own CG; in a steady turn the unsprung load transfer goes through the tyres as before.
 * Pitch about the ground: ``I_yy theta'' = -sum x_i F_s,i - m_s h_cg a_x + m_s g h_cg
-  sin(theta)`` (no anti-dive or anti-squat geometry).
+  sin(theta)`` plus the anti-dive / anti-squat levers below; with
+  ``longitudinal_pitch_coupling`` the sprung CG swings forward by ``h_cg theta`` and
+  ``m a_x + m_s h_cg theta'' = sum Fx`` is solved with it.
 * Tyre vertical: ``Fz = max(0, Fz_static + k_t (z_road - z_u))`` (lift-off allowed).
 * Leaning wheels (``contact_lean_radius`` R > 0): a wheel inclined to the road by gamma
   touches it at its lowest point, ``(R - Fz / k_t) sin(gamma)`` beside the wheel centre, so
@@ -120,6 +130,7 @@ from vehicle_roll_sim.physics.layout import (
     K_INCLINED_ROLL_AXIS,
     K_LATERAL_COMPLIANCE,
     K_LATERAL_ROLL_COUPLING,
+    K_LONGITUDINAL_PITCH_COUPLING,
     K_LIFT_FRONT,
     K_LIFT_REAR,
     K_MAX_BRAKE,
@@ -258,6 +269,7 @@ def coefficients(params: VehicleParameters) -> np.ndarray:
     kc[K_MAX_BRAKE] = p.max_brake_torque
     kc[K_TYRE:K_TYRE + N_TYRE_COEFFICIENTS] = tyre_coefficients(p)
     kc[K_LATERAL_ROLL_COUPLING] = p.lateral_roll_coupling
+    kc[K_LONGITUDINAL_PITCH_COUPLING] = p.longitudinal_pitch_coupling
     kc[K_TOE_FRONT] = p.toe_jounce_front
     kc[K_TOE_REAR] = p.toe_jounce_rear
     kc[K_CAMBER_FRONT] = p.camber_jounce_front
@@ -628,12 +640,24 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
     through_r = 1.0 if kc[K_UNSPRUNG_CG_HEIGHT + 1] != 0.0 else 0.0
     mu_f = 0.0
     mu_r = 0.0
+    # 1 where an independent axle's wheels swing sideways with their own roll (below)
+    swing_f = 0.0
+    swing_r = 0.0
+    if kc[K_LATERAL_ROLL_COUPLING] > 0.5:
+        if through_f != 0.0 and kc[K_SOLID_FRONT] < 0.5:
+            swing_f = 1.0
+        if through_r != 0.0 and kc[K_SOLID_FRONT + 1] < 0.5:
+            swing_r = 1.0
     if through_f != 0.0 or through_r != 0.0:
         # the unsprung masses' own lateral inertia acts at their CG, not at the roll centre
         mu_f = (kc[K_UNSPRUNG_MASS] + kc[K_UNSPRUNG_MASS + 1]) * a_y * through_f
         mu_r = (kc[K_UNSPRUNG_MASS + 2] + kc[K_UNSPRUNG_MASS + 3]) * a_y * through_r
-        link_f += mu_f * (kc[K_UNSPRUNG_CG_HEIGHT] - kc[K_ROLL_CENTRE_FRONT]) / t_f
-        link_r += mu_r * (kc[K_UNSPRUNG_CG_HEIGHT + 1] - kc[K_ROLL_CENTRE_REAR]) / t_r
+        # (with the wheels' swing below, the moment m_u a_y h_u about the ground comes from
+        # the coupled solve; the links keep only the roll centre's share, -m_u a_y h_rc)
+        link_f += mu_f * (kc[K_UNSPRUNG_CG_HEIGHT] * (1.0 - swing_f)
+                          - kc[K_ROLL_CENTRE_FRONT]) / t_f
+        link_r += mu_r * (kc[K_UNSPRUNG_CG_HEIGHT + 1] * (1.0 - swing_r)
+                          - kc[K_ROLL_CENTRE_REAR]) / t_r
     # a solid axle rolled against the road (sin phi_a = (z_uL - z_uR) / track) turns about
     # its contacts: its roll centre moves h_rc sin(phi_a) and its own CG h_u sin(phi_a)
     # toward its low side, so about the roll centre the tyres' loads act a moment
@@ -818,7 +842,55 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         link_fy_r = fy_rear - (kc[K_UNSPRUNG_MASS + 2] + kc[K_UNSPRUNG_MASS + 3]) * a_y
         roll_other += ((kc[K_ROLL_CENTRE_REAR] - kc[K_ROLL_CENTRE_FRONT]) / (x_f + x_r)
                        * (x_f * link_fy_f - x_r * link_fy_r))
-    if kc[K_LATERAL_ROLL_COUPLING] > 0.5:
+    if kc[K_LATERAL_ROLL_COUPLING] > 0.5 and swing_f + swing_r > 0.0:
+        # an independent axle's wheels roll with their axle roll phi_a (the tyres'
+        # deflection: (z_uL - z_uR) / track) about their contacts, so their CGs swing
+        # sideways by -h_u phi_a as the sprung CG does by -h phi. Solved together with
+        # M_a the axle's unsprung mass and J_a = M_a (t^2 / 4 + h_u^2):
+        #   m a_y - m_s h phi'' - sum M_a h_u phi_a'' = sum Fy
+        #   I phi'' = M + m_s h a_y
+        #   J_a phi_a'' = Q_a + M_a h_u (a_y + g sin phi_a), Q_a = (F_L - F_R) t / 2
+        # (the wheels roll with the body where the springs do not move: 5-15 Hz on a rough
+        # road; in a steady turn the tyres carry the unsprung load transfer, as before)
+        inertia = kc[K_ROLL_INERTIA]
+        numerator = m * a_y + m_s * h * roll_other / inertia
+        denominator = m - m_s * m_s * h * h / inertia
+        axle_arm_f = axle_arm_r = 0.0
+        axle_inertia_f = axle_inertia_r = 1.0
+        axle_force_f = axle_force_r = 0.0
+        if swing_f > 0.0:
+            mass_f = kc[K_UNSPRUNG_MASS] + kc[K_UNSPRUNG_MASS + 1]
+            axle_arm_f = mass_f * kc[K_UNSPRUNG_CG_HEIGHT]
+            axle_inertia_f = mass_f * (0.25 * t_f * t_f + kc[K_UNSPRUNG_CG_HEIGHT]
+                                       * kc[K_UNSPRUNG_CG_HEIGHT])
+            axle_force_f = ((kc[K_UNSPRUNG_MASS] * acc[UNSPRUNG_VELOCITY]
+                             - kc[K_UNSPRUNG_MASS + 1] * acc[UNSPRUNG_VELOCITY + 1]) * 0.5 * t_f
+                            + axle_arm_f * 9.81 * math.sin(phi_axle_f))
+            numerator += axle_arm_f * axle_force_f / axle_inertia_f
+            denominator -= axle_arm_f * axle_arm_f / axle_inertia_f
+        if swing_r > 0.0:
+            mass_r = kc[K_UNSPRUNG_MASS + 2] + kc[K_UNSPRUNG_MASS + 3]
+            axle_arm_r = mass_r * kc[K_UNSPRUNG_CG_HEIGHT + 1]
+            axle_inertia_r = mass_r * (0.25 * t_r * t_r + kc[K_UNSPRUNG_CG_HEIGHT + 1]
+                                       * kc[K_UNSPRUNG_CG_HEIGHT + 1])
+            axle_force_r = ((kc[K_UNSPRUNG_MASS + 2] * acc[UNSPRUNG_VELOCITY + 2]
+                             - kc[K_UNSPRUNG_MASS + 3] * acc[UNSPRUNG_VELOCITY + 3]) * 0.5 * t_r
+                            + axle_arm_r * 9.81 * math.sin(phi_axle_r))
+            numerator += axle_arm_r * axle_force_r / axle_inertia_r
+            denominator -= axle_arm_r * axle_arm_r / axle_inertia_r
+        a_y = numerator / denominator
+        roll_acc = (roll_other + m_s * h * a_y) / inertia
+        if swing_f > 0.0:
+            axle_acc = (axle_force_f + axle_arm_f * a_y) / axle_inertia_f
+            mean = 0.5 * (acc[UNSPRUNG_VELOCITY] + acc[UNSPRUNG_VELOCITY + 1])
+            acc[UNSPRUNG_VELOCITY] = mean + 0.5 * t_f * axle_acc
+            acc[UNSPRUNG_VELOCITY + 1] = mean - 0.5 * t_f * axle_acc
+        if swing_r > 0.0:
+            axle_acc = (axle_force_r + axle_arm_r * a_y) / axle_inertia_r
+            mean = 0.5 * (acc[UNSPRUNG_VELOCITY + 2] + acc[UNSPRUNG_VELOCITY + 3])
+            acc[UNSPRUNG_VELOCITY + 2] = mean + 0.5 * t_r * axle_acc
+            acc[UNSPRUNG_VELOCITY + 3] = mean - 0.5 * t_r * axle_acc
+    elif kc[K_LATERAL_ROLL_COUPLING] > 0.5:
         # the sprung CG, h above the roll axis, swings out by -h phi: m a_y - m_s h phi'' =
         # sum Fy and I phi'' = M + m_s h a_y, solved together
         roll_acc = ((roll_other + m_s * h * a_y)
@@ -828,8 +900,15 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         roll_acc = (roll_other + m_s * h * a_y) / kc[K_ROLL_INERTIA]
     acc[ROLL_RATE] = roll_acc
     acc[LATERAL_SPEED] = a_y - u * r
-    acc[PITCH_RATE] = (pitch_moment - m_s * h_cg * a_x
-                       + m_s * 9.81 * h_cg * math.sin(theta)) / kc[K_PITCH_INERTIA]
+    pitch_other = pitch_moment - m_s * h_cg * a_x + m_s * 9.81 * h_cg * math.sin(theta)
+    if kc[K_LONGITUDINAL_PITCH_COUPLING] > 0.5:
+        # the sprung CG, h_cg above the ground, swings forward by h_cg theta: m a_x +
+        # m_s h_cg theta'' = sum Fx and I theta'' = M - m_s h_cg a_x, solved together
+        pitch_acc = pitch_other / (kc[K_PITCH_INERTIA] - m_s * m_s * h_cg * h_cg / m)
+        acc[LONGITUDINAL_SPEED] -= m_s * h_cg * pitch_acc / m
+    else:
+        pitch_acc = pitch_other / kc[K_PITCH_INERTIA]
+    acc[PITCH_RATE] = pitch_acc
 
     # the lateral acceleration channel is the whole vehicle's CG (sum Fy / m, CarSim's Ay of
     # the instant CG); with the coupling the frame's a_y differs from it by m_s h phi'' / m

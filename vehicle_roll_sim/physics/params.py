@@ -204,10 +204,18 @@ class VehicleParameters:
                                   0.0, 1.0, source="PAPER-NOTES decision")
     # --- 14-DOF model options ----------------------------------------------------------------
     lateral_roll_coupling: float = _p(0.0, "1", "1 couples the sprung mass's roll to the "
-                                      "lateral motion (m a_y - m_s h phi'' = sum Fy; the CG "
-                                      "swings with the body), 0 is the paper's model (off)",
-                                      0.0, 1.0, source="physics option (imported CarSim "
-                                      "vehicles set 1)")
+                                      "lateral motion (m a_y - m_s h phi'' - sum M_a h_u "
+                                      "phi_a'' = sum Fy: the CG swings with the body, and an "
+                                      "independent axle's wheels, with unsprung_cg_height_<axle> "
+                                      "h_u, with their axle roll phi_a), 0 is the paper's model "
+                                      "(off)", 0.0, 1.0, source="physics option (imported "
+                                      "CarSim vehicles set 1)")
+    longitudinal_pitch_coupling: float = _p(0.0, "1", "1 couples the sprung mass's pitch to the "
+                                            "longitudinal motion (m a_x + m_s h_cg theta'' = "
+                                            "sum Fx: the CG swings with the pitch about the "
+                                            "ground), 0 is the paper's model (off)", 0.0, 1.0,
+                                            source="physics option (imported CarSim vehicles "
+                                            "set 1)")
     # --- suspension kinematics and camber thrust (14-DOF; 0 = none, the paper's model) ----
     toe_jounce_front: float = _p(0.0, "rad/m", "bump steer, front: toe-in of a wheel per "
                                  "unit jounce (suspension compression, from design); applied "
@@ -385,6 +393,20 @@ class VehicleParameters:
                     f"parameter 'roll_inertia' = {self.roll_inertia:g} kg m^2 must exceed "
                     f"m_s^2 h^2 / m = {coupled:g} kg m^2 with lateral_roll_coupling = 1 "
                     "(it is about the roll axis: IXX about the CG plus m_s h^2)")
+            # with the wheels' swing the lateral equation's effective mass
+            # m - m_s^2 h^2 / I - sum (M_a h_u)^2 / J_a must stay positive as well
+            if self.swing_effective_mass() <= 0.0:
+                raise ParameterError(
+                    f"parameter 'roll_inertia' = {self.roll_inertia:g} kg m^2 is too small for "
+                    "the unsprung masses' swing with lateral_roll_coupling = 1 (the effective "
+                    f"lateral mass {self.swing_effective_mass():g} kg must be positive)")
+        if self.longitudinal_pitch_coupling > 0.5:
+            coupled = self.sprung_mass**2 * self.cg_height**2 / self.total_mass
+            if self.pitch_inertia <= coupled:
+                raise ParameterError(
+                    f"parameter 'pitch_inertia' = {self.pitch_inertia:g} kg m^2 must exceed "
+                    f"m_s^2 h_cg^2 / m = {coupled:g} kg m^2 with longitudinal_pitch_coupling = 1 "
+                    "(it is about the ground: IYY about the CG plus m_s h_cg^2)")
         if self.cg_to_front_axle >= self.wheelbase:
             raise ParameterError(
                 f"parameter 'cg_to_front_axle' = {self.cg_to_front_axle:g} m must be less "
@@ -413,6 +435,21 @@ class VehicleParameters:
     def roll_arm(self) -> float:
         """h: CG height above the roll axis, m."""
         return self.cg_height - self.roll_axis_height_at_cg
+
+    def swing_effective_mass(self) -> float:
+        """The 14-DOF lateral equation's effective mass with lateral_roll_coupling, kg:
+        ``m - m_s^2 h^2 / I - sum (M_a h_u)^2 / J_a``, ``J_a = M_a (track^2 / 4 + h_u^2)``, over
+        the independent axles with an unsprung CG height (their wheels swing with the axle
+        roll; model14)."""
+        mass = self.total_mass - (self.sprung_mass * self.roll_arm) ** 2 / self.roll_inertia
+        for axle_mass, height, track, solid in (
+                (2.0 * self.unsprung_mass_front, self.unsprung_cg_height_front,
+                 self.track_front, self.solid_axle_front),
+                (2.0 * self.unsprung_mass_rear, self.unsprung_cg_height_rear,
+                 self.track_rear, self.solid_axle_rear)):
+            if height != 0.0 and solid < 0.5:
+                mass -= (axle_mass * height) ** 2 / (axle_mass * (0.25 * track**2 + height**2))
+        return mass
 
     def replace(self, **changes: float) -> VehicleParameters:
         """A copy with some parameters changed (validated); unknown names are refused."""
