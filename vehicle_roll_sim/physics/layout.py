@@ -189,7 +189,13 @@ K_WHEEL_ADVANCE = 83
 K_WHEEL_DIVE = 85
 #: 1: m a_x + m_s h_cg theta'' = sum Fx (the sprung CG swings with the pitch)
 K_LONGITUDINAL_PITCH_COUPLING = 87
-K_TYRE = 88  # Magic Formula tyre block
+#: 2 (front, rear) each, constants of the vehicle: an independent axle's swing arm M_a h_u
+#: (kg m; 0: the axle does not swing) and its roll inertia about its contacts
+#: M_a (track^2 / 4 + h_u^2) (kg m^2); then the unsprung masses' pitch arm sum m_u h_u (kg m)
+K_SWING_ARM = 88
+K_SWING_INERTIA = 90
+K_UNSPRUNG_PITCH_ARM = 92
+K_TYRE = 93  # Magic Formula tyre block
 N_COEFFICIENTS = K_TYRE + N_TYRE_COEFFICIENTS
 #: A table-tyre vehicle's table block (tyre_table.TyreTables.packed) follows at N_COEFFICIENTS.
 K_TYRE_TABLE = N_COEFFICIENTS

@@ -131,6 +131,9 @@ from vehicle_roll_sim.physics.layout import (
     K_LATERAL_COMPLIANCE,
     K_LATERAL_ROLL_COUPLING,
     K_LONGITUDINAL_PITCH_COUPLING,
+    K_SWING_ARM,
+    K_SWING_INERTIA,
+    K_UNSPRUNG_PITCH_ARM,
     K_LIFT_FRONT,
     K_LIFT_REAR,
     K_MAX_BRAKE,
@@ -282,6 +285,17 @@ def coefficients(params: VehicleParameters) -> np.ndarray:
     kc[K_CONTACT_LEAN] = p.contact_lean_radius
     kc[K_UNSPRUNG_CG_HEIGHT] = p.unsprung_cg_height_front
     kc[K_UNSPRUNG_CG_HEIGHT + 1] = p.unsprung_cg_height_rear
+    for axle, (mass, height, track, solid) in enumerate((
+            (p.unsprung_mass_front, p.unsprung_cg_height_front, p.track_front,
+             p.solid_axle_front),
+            (p.unsprung_mass_rear, p.unsprung_cg_height_rear, p.track_rear,
+             p.solid_axle_rear))):
+        # with the lateral-roll coupling an independent axle's wheels swing with its roll
+        swings = p.lateral_roll_coupling > 0.5 and height != 0.0 and solid < 0.5
+        kc[K_SWING_ARM + axle] = 2.0 * mass * height if swings else 0.0
+        kc[K_SWING_INERTIA + axle] = 2.0 * mass * (0.25 * track * track + height * height)
+    kc[K_UNSPRUNG_PITCH_ARM] = 2.0 * (p.unsprung_mass_front * p.unsprung_cg_height_front
+                                      + p.unsprung_mass_rear * p.unsprung_cg_height_rear)
     kc[K_SPRING_TRACK] = p.spring_track_front if p.solid_axle_front > 0.5 else 0.0
     kc[K_SPRING_TRACK + 1] = p.spring_track_rear if p.solid_axle_rear > 0.5 else 0.0
     kc[K_DAMPER_TRACK] = p.damper_track_front if p.solid_axle_front > 0.5 else 0.0
@@ -641,13 +655,8 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
     mu_f = 0.0
     mu_r = 0.0
     # 1 where an independent axle's wheels swing sideways with their own roll (below)
-    swing_f = 0.0
-    swing_r = 0.0
-    if kc[K_LATERAL_ROLL_COUPLING] > 0.5:
-        if through_f != 0.0 and kc[K_SOLID_FRONT] < 0.5:
-            swing_f = 1.0
-        if through_r != 0.0 and kc[K_SOLID_FRONT + 1] < 0.5:
-            swing_r = 1.0
+    swing_f = 1.0 if kc[K_SWING_ARM] != 0.0 else 0.0
+    swing_r = 1.0 if kc[K_SWING_ARM + 1] != 0.0 else 0.0
     if through_f != 0.0 or through_r != 0.0:
         # the unsprung masses' own lateral inertia acts at their CG, not at the roll centre
         mu_f = (kc[K_UNSPRUNG_MASS] + kc[K_UNSPRUNG_MASS + 1]) * a_y * through_f
@@ -789,7 +798,8 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
             heave_force -= jack
             roll_moment -= yi * jack
             pitch_moment += xi * jack
-        advance = kc[K_WHEEL_ADVANCE + axle]
+        centre_advance = kc[K_WHEEL_ADVANCE + axle]
+        advance = centre_advance
         if torque < 0.0:
             # a brake force's torque is reacted by the carrier: it acts along the path of
             # the contact, which the carrier's pitch moves back by the radius times it
@@ -800,7 +810,7 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
             # wheel, the opposite one on the body at its corner
             # (and the wheel's own inertia, at its centre, on the centre's path)
             anti = (wheel_fx[i] * advance
-                    - kc[K_UNSPRUNG_MASS + i] * a_x * kc[K_WHEEL_ADVANCE + axle])
+                    - kc[K_UNSPRUNG_MASS + i] * a_x * centre_advance)
             link_force += anti
             heave_force -= anti
             roll_moment -= yi * anti
@@ -818,13 +828,9 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         lift_r = kc[K_LIFT_REAR] * u * u
         heave_force += lift_f + lift_r
         pitch_moment += -kc[K_CORNER_X] * lift_f - kc[K_CORNER_X + 2] * lift_r
-    if kc[K_UNSPRUNG_CG_HEIGHT] != 0.0 or kc[K_UNSPRUNG_CG_HEIGHT + 1] != 0.0:
-        # the unsprung masses' longitudinal inertia acts at their CG height, and the links
-        # carry its moment about the ground to the body (as the sprung mass's own)
-        pitch_moment -= ((kc[K_UNSPRUNG_MASS] + kc[K_UNSPRUNG_MASS + 1])
-                         * kc[K_UNSPRUNG_CG_HEIGHT]
-                         + (kc[K_UNSPRUNG_MASS + 2] + kc[K_UNSPRUNG_MASS + 3])
-                         * kc[K_UNSPRUNG_CG_HEIGHT + 1]) * a_x
+    # the unsprung masses' longitudinal inertia acts at their CG height, and the links
+    # carry its moment about the ground to the body (as the sprung mass's own)
+    pitch_moment -= kc[K_UNSPRUNG_PITCH_ARM] * a_x
     h = kc[K_ROLL_ARM]
     h_cg = kc[K_CG_HEIGHT]
     acc[HEAVE_RATE] = heave_force / m_s
@@ -842,7 +848,7 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         link_fy_r = fy_rear - (kc[K_UNSPRUNG_MASS + 2] + kc[K_UNSPRUNG_MASS + 3]) * a_y
         roll_other += ((kc[K_ROLL_CENTRE_REAR] - kc[K_ROLL_CENTRE_FRONT]) / (x_f + x_r)
                        * (x_f * link_fy_f - x_r * link_fy_r))
-    if kc[K_LATERAL_ROLL_COUPLING] > 0.5 and swing_f + swing_r > 0.0:
+    if swing_f + swing_r > 0.0:
         # an independent axle's wheels roll with their axle roll phi_a (the tyres'
         # deflection: (z_uL - z_uR) / track) about their contacts, so their CGs swing
         # sideways by -h_u phi_a as the sprung CG does by -h phi. Solved together with
@@ -855,24 +861,18 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         inertia = kc[K_ROLL_INERTIA]
         numerator = m * a_y + m_s * h * roll_other / inertia
         denominator = m - m_s * m_s * h * h / inertia
-        axle_arm_f = axle_arm_r = 0.0
-        axle_inertia_f = axle_inertia_r = 1.0
+        axle_arm_f = kc[K_SWING_ARM]
+        axle_arm_r = kc[K_SWING_ARM + 1]
+        axle_inertia_f = kc[K_SWING_INERTIA]
+        axle_inertia_r = kc[K_SWING_INERTIA + 1]
         axle_force_f = axle_force_r = 0.0
         if swing_f > 0.0:
-            mass_f = kc[K_UNSPRUNG_MASS] + kc[K_UNSPRUNG_MASS + 1]
-            axle_arm_f = mass_f * kc[K_UNSPRUNG_CG_HEIGHT]
-            axle_inertia_f = mass_f * (0.25 * t_f * t_f + kc[K_UNSPRUNG_CG_HEIGHT]
-                                       * kc[K_UNSPRUNG_CG_HEIGHT])
             axle_force_f = ((kc[K_UNSPRUNG_MASS] * acc[UNSPRUNG_VELOCITY]
                              - kc[K_UNSPRUNG_MASS + 1] * acc[UNSPRUNG_VELOCITY + 1]) * 0.5 * t_f
                             + axle_arm_f * 9.81 * math.sin(phi_axle_f))
             numerator += axle_arm_f * axle_force_f / axle_inertia_f
             denominator -= axle_arm_f * axle_arm_f / axle_inertia_f
         if swing_r > 0.0:
-            mass_r = kc[K_UNSPRUNG_MASS + 2] + kc[K_UNSPRUNG_MASS + 3]
-            axle_arm_r = mass_r * kc[K_UNSPRUNG_CG_HEIGHT + 1]
-            axle_inertia_r = mass_r * (0.25 * t_r * t_r + kc[K_UNSPRUNG_CG_HEIGHT + 1]
-                                       * kc[K_UNSPRUNG_CG_HEIGHT + 1])
             axle_force_r = ((kc[K_UNSPRUNG_MASS + 2] * acc[UNSPRUNG_VELOCITY + 2]
                              - kc[K_UNSPRUNG_MASS + 3] * acc[UNSPRUNG_VELOCITY + 3]) * 0.5 * t_r
                             + axle_arm_r * 9.81 * math.sin(phi_axle_r))
