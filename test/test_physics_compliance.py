@@ -1,6 +1,8 @@
-"""Compliance (CS_FY, CS_MZ, CI_FY, C_LAT) against what each one is: a steer of the wheel
-that grows with its force, a lean that feeds the camber thrust, and a give of the contact
-that lengthens the tyre's relaxation; all of it through the lagged slip."""
+"""Compliance (CS_FY, CS_MZ, CI_FY, C_LAT, the steering system's STEER_COMP) against what
+each one is: a steer of the wheel that grows with its force (for the steering system, both
+front wheels' steer with the axle's kingpin moment), a lean that feeds the camber thrust,
+and a give of the contact that lengthens the tyre's relaxation; all of it through the
+lagged slip."""
 
 from __future__ import annotations
 
@@ -101,6 +103,63 @@ def test_steer_compliance_is_not_added_to_a_given_wheel_angle(
     np.testing.assert_array_equal(rigid.roll_angle, compliant.roll_angle)
 
 
+def test_steering_compliance_steers_both_front_wheels_by_the_axles_kingpin_moment(
+        vehicle: VehicleParameters) -> None:
+    """The steering system's compliance (exaggerated: 2.5e-5 rad/(N m), 0.05 m of trail, no
+    aligning moments so the kingpin moment is the lateral forces' -trail Fy) in a steady
+    turn equals the same turn with both road-wheel angles given as the steering wheel's
+    plus c x (-trail) x (Fy_L + Fy_R) of that turn: one steer for both wheels, from the
+    axle's total moment (the outer wheel's larger force steers the inner one too)."""
+    compliance, trail = 2.5e-5, 0.05
+    tables = vehicle.tyre_tables
+    assert tables is not None and tables.aligning is not None
+    vehicle = vehicle.replace(toe_jounce_front=0.0).with_tyre_tables(
+        dataclasses.replace(tables, aligning=None))
+    inputs = _steady_turn()
+    compliant = simulate(vehicle.replace(steering_compliance=compliance,
+                                         kingpin_trail_front=trail), inputs)
+    fy = compliant.wheel("lateral_force")[-1]
+    assert abs(fy[0] - fy[1]) > 0.1 * abs(fy[0] + fy[1])  # the wheels' forces differ
+    rigid = simulate(vehicle, inputs)
+    ramp = np.clip(inputs.time / 1.0, 0.0, 1.0)
+    steer = inputs.steering_wheel_angle / vehicle.steering_ratio
+    yielded = compliance * -trail * (fy[0] + fy[1]) * ramp
+    given = InputSeries.build(inputs.time, steering_wheel_angle=inputs.steering_wheel_angle,
+                              target_speed=SPEED, road_wheel_angle_fl=steer + yielded,
+                              road_wheel_angle_fr=steer + yielded)
+    steered = simulate(vehicle, given)
+    assert compliant.channel("yaw_rate")[-1] < 0.97 * rigid.channel("yaw_rate")[-1]
+    # (to 2e-4: the slip ratio keeps the wheel-plane speed without the compliance steer)
+    assert steered.channel("yaw_rate")[-1] == pytest.approx(
+        compliant.channel("yaw_rate")[-1], rel=2e-4)
+    assert steered.roll_angle[-1] == pytest.approx(compliant.roll_angle[-1], rel=2e-4)
+    # per wheel, from each wheel's own moment (as CS_FY would), the turn is another one
+    own = InputSeries.build(inputs.time, steering_wheel_angle=inputs.steering_wheel_angle,
+                            target_speed=SPEED,
+                            road_wheel_angle_fl=steer + 2.0 * compliance * -trail * fy[0] * ramp,
+                            road_wheel_angle_fr=steer + 2.0 * compliance * -trail * fy[1] * ramp)
+    assert simulate(vehicle, own).roll_angle[-1] != pytest.approx(
+        compliant.roll_angle[-1], rel=2e-3)
+
+
+def test_steering_compliance_yields_to_the_aligning_moment_and_the_trail(
+        vehicle: VehicleParameters) -> None:
+    """With the tyres' aligning moments and the kingpin's trail both turning the wheels back
+    toward their travel, more steering compliance is more understeer; a given road-wheel
+    angle (CarSim's Steer_L1/R1) already holds it."""
+    inputs = _steady_turn()
+    yaw = [simulate(vehicle.replace(steering_compliance=c, kingpin_trail_front=0.02),
+                    inputs).channel("yaw_rate")[-1] for c in (0.0, 5e-5, 1e-4)]
+    assert yaw[0] > yaw[1] > yaw[2]
+    steer = inputs.steering_wheel_angle / vehicle.steering_ratio
+    given = InputSeries.build(inputs.time, target_speed=SPEED, road_wheel_angle_fl=steer,
+                              road_wheel_angle_fr=steer)
+    np.testing.assert_array_equal(
+        simulate(vehicle, given).roll_angle,
+        simulate(vehicle.replace(steering_compliance=1e-4, kingpin_trail_front=0.02),
+                 given).roll_angle)
+
+
 def test_aligning_moment_compliance_yields_to_the_moment(vehicle: VehicleParameters) -> None:
     """CS_MZ > 0 lets the front wheels turn with their aligning moment, which acts to reduce
     their slip: understeer, growing with the coefficient."""
@@ -174,6 +233,11 @@ def test_the_import_reads_the_compliance_slopes() -> None:
     pickup = read_vehicle_parameters(CARSIM / "twist_road_6kmh_pickup" / "LastRun_echo.par",
                                      extended=True).parameters
     assert pickup["lateral_compliance_rear"] == pytest.approx(3.8e-5 * 1e-3)
+    # STEER_COMP(1) 0.001 deg/(N m); A_CASTER 9.5 deg, X_KPO 5 mm, L_KPO 77 mm, A_KPI 12.5 deg
+    assert dclass["steering_compliance"] == pytest.approx(0.001 * deg)
+    radius = dclass["wheel_radius"]
+    assert dclass["kingpin_trail_front"] == pytest.approx(radius * math.tan(9.5 * deg) + 0.005)
+    assert dclass["kingpin_offset_front"] == pytest.approx(0.077 - radius * math.tan(12.5 * deg))
     basic = read_vehicle_parameters(DCLASS_PAR, extended=False).parameters
     assert not set(COMPLIANCE_PARAMETERS) & set(basic)
 

@@ -41,6 +41,8 @@ _AXLE_KEYWORDS = frozenset(
         "RACK_TRAVEL",
         "GEAR_ROT",
         "OPT_RACK",
+        "STEER_COMP",
+        "OPT_STEER_EXT",
     }
 )
 _WHEEL_KEYWORDS = frozenset(
@@ -62,6 +64,10 @@ _WHEEL_KEYWORDS = frozenset(
         "STEER_KIN",
         "SUSP_LAT",
         "CAMBER",
+        "A_CASTER",
+        "A_KPI",
+        "L_KPO",
+        "X_KPO",
     }
 )
 _FUNCTION_SUFFIXES = (
@@ -120,6 +126,10 @@ VALUE_TYPES: dict[str, str] = {
     "FS_STATIC": "N",
     "SPRING_COMP_BETA": "MM",
     "SPRING_EXT_BETA": "MM",
+    "A_CASTER": "DEG",
+    "A_KPI": "DEG",
+    "L_KPO": "MM",
+    "X_KPO": "MM",
 }
 FUNCTION_TYPES: dict[str, tuple[str, str]] = {
     "FS_COMP": ("MM", "N"),
@@ -135,6 +145,7 @@ FUNCTION_TYPES: dict[str, tuple[str, str]] = {
     "STEER_KIN": ("DEG", "DEG"),
     "SUSP_LAT": ("MM", "MM"),
     "CAMBER": ("MM", "DEG"),
+    "STEER_COMP": ("N-M", "DEG"),
 }
 
 
@@ -179,6 +190,10 @@ VALUE_RANGES: dict[str, tuple[float, float, str]] = {
     "H_WC": (0.05, 5.0, "m"),
     "A_TOE": (-0.5, 0.5, "rad"),  # about +-29 deg
     "A_CAMBER": (-0.5, 0.5, "rad"),
+    "A_CASTER": (-0.5, 0.5, "rad"),
+    "A_KPI": (-0.5, 0.5, "rad"),
+    "L_KPO": (-0.5, 0.5, "m"),
+    "X_KPO": (-0.5, 0.5, "m"),
 }
 # Keywords of VALUE_RANGES whose value must also be a whole number (an option).
 INTEGER_KEYWORDS = frozenset({"INSTALL_POWERTRAIN", "OPT_TIRE_LAG_ALPHA"})

@@ -13,12 +13,19 @@ Rules (``docs/carsim.md``, "Extended import"):
 * A nonzero ``OFFSET`` (a static toe or camber) or a ``CARPET`` (against the other side's
   force too) raises ``CarsimError`` naming the file, line and keyword: the extended import
   then leaves the compliance out (``CarsimFallbackWarning``).
+* The steering system's compliance ``STEER_COMP(1)`` (the front wheels' steer against the
+  axle's total kingpin moment, ``M_KP_SCALE_STEER_COMP`` / ``M_KP_START_STEER_COMP`` as its
+  input's scale and start) is ``steering_compliance``, with the kingpin's trail
+  ``R tan(A_CASTER) + X_KPO`` and offset ``L_KPO - R tan(A_KPI)`` at the ground (means of
+  the sides; R the tyres' loaded radius), for a steered front axle (``OPT_STEER_EXT(1)``
+  0); without the geometry the compliance is left out.
 * The compliance acts through the tyres' lagged slips, so it is read only for a vehicle
   with table tyres and relaxation lengths.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -47,8 +54,10 @@ TABLE_FIT_RANGE = 1000.0
 
 
 def _slope(r: Reduction, family: str, index: tuple[int, ...], x_dim: Dimension,
-           y_dim: Dimension, records: list[dict[str, Any]]) -> float | None:
-    """The displacement's slope at zero force of one dataset (SI); None when absent."""
+           y_dim: Dimension, records: list[dict[str, Any]], *, input_prefix: str = "F"
+           ) -> float | None:
+    """The displacement's slope at zero force of one dataset (SI); None when absent.
+    ``input_prefix``: the input's scale and start keywords, ``<prefix>_SCALE_<family>``."""
     par = r.par
     carpet = par.table(f"{family}_CARPET", *index)
     if carpet is not None:
@@ -60,10 +69,10 @@ def _slope(r: Reduction, family: str, index: tuple[int, ...], x_dim: Dimension,
                           f"nonzero offset ({offset_entry.text.strip()}, a static displacement) "
                           "is not supported")
     gain = r.reducer.optional(f"{family}_GAIN", index, RATIO, 1.0)
-    scale = r.reducer.optional(f"F_SCALE_{family}", index, RATIO, 1.0)
-    start = r.reducer.optional(f"F_START_{family}", index, x_dim, 0.0)
+    scale = r.reducer.optional(f"{input_prefix}_SCALE_{family}", index, RATIO, 1.0)
+    start = r.reducer.optional(f"{input_prefix}_START_{family}", index, x_dim, 0.0)
     if scale.value == 0.0:
-        raise CarsimError(f"{par.path}: F_SCALE_{family}{index}: must not be 0")
+        raise CarsimError(f"{par.path}: {input_prefix}_SCALE_{family}{index}: must not be 0")
     table = par.table(f"{family}_TABLE", *index)
     if table is not None:
         x, y, record = r.reducer.table(f"{family}_TABLE", index, x_dim, y_dim)
@@ -117,5 +126,55 @@ def compliance(r: Reduction) -> None:
                 raise CarsimError(f"{r.par.path}: {family}({axle}): a negative lateral "
                                   f"compliance ({value:g} m/N) is not supported")
             found.append((f"{ours}_{axle_name}", value, records, rule, si_unit))
+    found.extend(_steering(r))
     for name, value, records, rule, si_unit in found:
         r.put(name, value, records, rule, si_unit)
+
+
+def _steering(r: Reduction) -> list[tuple[str, float, list[dict[str, Any]], str, str]]:
+    """The steering system's compliance and the front kingpin's geometry at the ground
+    (empty when the front axle is not steered or the .par does not give them)."""
+    par = r.par
+    steered = par.get("OPT_STEER_EXT", 1)
+    if steered is not None and r.reducer.usable(steered, 0.0) != 0.0:
+        return []
+    records: list[dict[str, Any]] = []
+    slope = _slope(r, "STEER_COMP", (1,), MOMENT, ANGLE, records, input_prefix="M_KP")
+    if slope is None:
+        return []
+    if slope < 0.0:
+        raise CarsimError(f"{par.path}: STEER_COMP(1): a negative steering compliance "
+                          f"({slope:g} rad/(N m)) is not supported")
+    radius = r.params.get("wheel_radius")
+    if radius is None:
+        return []
+    geometry: dict[str, list[float]] = {"A_CASTER": [], "A_KPI": [], "L_KPO": [], "X_KPO": []}
+    geometry_records: list[dict[str, Any]] = []
+    for keyword, values in geometry.items():
+        dim = ANGLE if keyword.startswith("A_") else LENGTH
+        for side in (1, 2):
+            try:
+                quantity = r.reducer.scalar(keyword, (1, side), dim)
+            except Missing:
+                if keyword == "X_KPO":
+                    quantity_value = 0.0  # CarSim's default: the kingpin at the wheel centre
+                    values.append(quantity_value)
+                    continue
+                return []
+            values.append(quantity.value)
+            geometry_records.extend(quantity.inputs)
+    trail = float(np.mean([radius * math.tan(c) + x for c, x in
+                           zip(geometry["A_CASTER"], geometry["X_KPO"], strict=True)]))
+    offset = float(np.mean([lk - radius * math.tan(k) for lk, k in
+                            zip(geometry["L_KPO"], geometry["A_KPI"], strict=True)]))
+    return [
+        ("steering_compliance", slope, records,
+         "the STEER_COMP(1) slope at zero kingpin moment (GAIN / M_KP_SCALE): both front "
+         "wheels' steer per unit of the axle's total kingpin moment", "rad/(N m)"),
+        ("kingpin_trail_front", trail, geometry_records,
+         f"R tan(A_CASTER(1,s)) + X_KPO(1,s), mean of left and right (R = wheel_radius "
+         f"{radius:.4g} m)", "m"),
+        ("kingpin_offset_front", offset, geometry_records,
+         f"L_KPO(1,s) - R tan(A_KPI(1,s)), mean of left and right (R = wheel_radius "
+         f"{radius:.4g} m)", "m"),
+    ]

@@ -195,7 +195,12 @@ K_LONGITUDINAL_PITCH_COUPLING = 87
 K_SWING_ARM = 88
 K_SWING_INERTIA = 90
 K_UNSPRUNG_PITCH_ARM = 92
-K_TYRE = 93  # Magic Formula tyre block
+#: the steering system's compliance: the front wheels' steer per unit of the front axle's
+#: total kingpin moment (rad/(N m)), the kingpin's trail and its offset at the ground (m)
+K_STEERING_COMPLIANCE = 93
+K_KINGPIN_TRAIL = 94
+K_KINGPIN_OFFSET = 95
+K_TYRE = 96  # Magic Formula tyre block
 N_COEFFICIENTS = K_TYRE + N_TYRE_COEFFICIENTS
 #: A table-tyre vehicle's table block (tyre_table.TyreTables.packed) follows at N_COEFFICIENTS.
 K_TYRE_TABLE = N_COEFFICIENTS

@@ -128,14 +128,13 @@ from vehicle_roll_sim.physics.layout import (
     K_DRAG,
     K_DRIVE_FRONT,
     K_INCLINED_ROLL_AXIS,
+    K_KINGPIN_OFFSET,
+    K_KINGPIN_TRAIL,
     K_LATERAL_COMPLIANCE,
     K_LATERAL_ROLL_COUPLING,
-    K_LONGITUDINAL_PITCH_COUPLING,
-    K_SWING_ARM,
-    K_SWING_INERTIA,
-    K_UNSPRUNG_PITCH_ARM,
     K_LIFT_FRONT,
     K_LIFT_REAR,
+    K_LONGITUDINAL_PITCH_COUPLING,
     K_MAX_BRAKE,
     K_MAX_DRIVE,
     K_PITCH_INERTIA,
@@ -155,8 +154,11 @@ from vehicle_roll_sim.physics.layout import (
     K_STATIC_TOE,
     K_STEER_COMPLIANCE_FY,
     K_STEER_COMPLIANCE_MZ,
+    K_STEERING_COMPLIANCE,
     K_STEERING_RATIO,
     K_SUSPENSION_TABLE,
+    K_SWING_ARM,
+    K_SWING_INERTIA,
     K_TOE_FRONT,
     K_TOE_REAR,
     K_TOTAL_MASS,
@@ -168,6 +170,7 @@ from vehicle_roll_sim.physics.layout import (
     K_TYRE_TABLE,
     K_UNSPRUNG_CG_HEIGHT,
     K_UNSPRUNG_MASS,
+    K_UNSPRUNG_PITCH_ARM,
     K_WHEEL_ADVANCE,
     K_WHEEL_DIVE,
     K_WHEEL_INERTIA,
@@ -294,6 +297,9 @@ def coefficients(params: VehicleParameters) -> np.ndarray:
         swings = p.lateral_roll_coupling > 0.5 and height != 0.0 and solid < 0.5
         kc[K_SWING_ARM + axle] = 2.0 * mass * height if swings else 0.0
         kc[K_SWING_INERTIA + axle] = 2.0 * mass * (0.25 * track * track + height * height)
+    kc[K_STEERING_COMPLIANCE] = p.steering_compliance
+    kc[K_KINGPIN_TRAIL] = p.kingpin_trail_front
+    kc[K_KINGPIN_OFFSET] = p.kingpin_offset_front
     kc[K_UNSPRUNG_PITCH_ARM] = 2.0 * (p.unsprung_mass_front * p.unsprung_cg_height_front
                                       + p.unsprung_mass_rear * p.unsprung_cg_height_rear)
     kc[K_SPRING_TRACK] = p.spring_track_front if p.solid_axle_front > 0.5 else 0.0
@@ -429,6 +435,9 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
     fy_2 = 0.0
     fy_3 = 0.0
     in_contact = 0
+    fx_0 = fx_1 = 0.0  # the front tyres' longitudinal forces in the body frame
+    kingpin_0 = kingpin_1 = 0.0  # the front wheels' kingpin moments (steering compliance)
+    rate_0 = rate_1 = -1.0  # their lags' rates (< 0: no lag)
     table_tyres = kc[K_TYRE_MODEL] > 0.5
     susp = int(kc[K_SUSPENSION_TABLE])  # the suspension tables' block (0: none)
     lean_radius = kc[K_CONTACT_LEAN]
@@ -571,6 +580,18 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
                                                                              V_LOW))
                 acc[LAGGED_SLIP_ANGLE + i] = rate * (target - lagged)
                 alpha = target  # the slip the lag follows (the kernel's exact lag reads it)
+                if i < 2 and kc[K_STEERING_COMPLIANCE] != 0.0:
+                    # the wheel's moment about its kingpin: the aligning moment, the lateral
+                    # force at the trail behind the kingpin, the longitudinal force at the
+                    # offset outboard of it (steering the axle below, with both wheels')
+                    kingpin = (mz - kc[K_KINGPIN_TRAIL] * fy
+                               + (-kc[K_KINGPIN_OFFSET] if i == 0 else kc[K_KINGPIN_OFFSET]) * fx)
+                    if i == 0:
+                        kingpin_0 = kingpin
+                        rate_0 = rate
+                    else:
+                        kingpin_1 = kingpin
+                        rate_1 = rate
         else:
             acc[LAGGED_SLIP_ANGLE + i] = 0.0
             fx, fy, slope = tyre_forces(kc, K_TYRE, fz, kappa, alpha)
@@ -589,8 +610,10 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         yaw_moment += xi * fy_b - yi * fx_b
         if i == 0:
             fy_0 = fy_b
+            fx_0 = fx_b
         elif i == 1:
             fy_1 = fy_b
+            fx_1 = fx_b
         elif i == 2:
             fy_2 = fy_b
         else:
@@ -613,6 +636,32 @@ def evaluate(kc: np.ndarray, x: np.ndarray, u_in: np.ndarray, acc: np.ndarray,
         ch[CH_SLIP_RATIO + i] = kappa
         ch[CH_WHEEL_SPEED + i] = omega
 
+    if kc[K_STEERING_COMPLIANCE] != 0.0 and rate_0 >= 0.0 and rate_1 >= 0.0 and not (
+            u_in[IN_ROAD_WHEEL_ANGLE_FL] == u_in[IN_ROAD_WHEEL_ANGLE_FL]):
+        # the steering system yields to the axle's total kingpin moment and steers both
+        # front wheels alike; like the suspensions' compliance it adds to the slip each lag
+        # follows (a given road-wheel angle holds it)
+        compliance_steer = kc[K_STEERING_COMPLIANCE] * (kingpin_0 + kingpin_1)
+        acc[LAGGED_SLIP_ANGLE] += rate_0 * compliance_steer
+        acc[LAGGED_SLIP_ANGLE + 1] += rate_1 * compliance_steer
+        ch[CH_SLIP_ANGLE] += compliance_steer
+        ch[CH_SLIP_ANGLE + 1] += compliance_steer
+        # and turns both wheels' forces with it
+        turn_cos = math.cos(compliance_steer) - 1.0
+        turn_sin = math.sin(compliance_steer)
+        for i in range(2):
+            fx_b = fx_0 if i == 0 else fx_1
+            fy_b = fy_0 if i == 0 else fy_1
+            dfx = fx_b * turn_cos - fy_b * turn_sin
+            dfy = fx_b * turn_sin + fy_b * turn_cos
+            sum_fx += dfx
+            sum_fy += dfy
+            fy_front += dfy
+            yaw_moment += kc[K_CORNER_X + i] * dfy - kc[K_CORNER_Y + i] * dfx
+            if i == 0:
+                fy_0 += dfy
+            else:
+                fy_1 += dfy
     a_x = (sum_fx - drag) / m - gravity_along
     a_y = sum_fy / m
     acc[LONGITUDINAL_SPEED] = a_x + v * r

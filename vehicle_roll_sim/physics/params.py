@@ -360,6 +360,23 @@ class VehicleParameters:
     lateral_compliance_rear: float = _p(0.0, "m/N", "the same for a rear wheel", 0.0, 1e-3,
                                         carsim="C_LAT(2,s) / C_LAT_AXLE(2) slope",
                                         source="0: none")
+    steering_compliance: float = _p(0.0, "rad/(N m)", "the steering system's compliance: "
+                                    "the steer of both front wheels per unit of the front "
+                                    "axle's total kingpin moment (> 0: the wheels yield to "
+                                    "it; not where the road-wheel angle is given)", 0.0, 1e-2,
+                                    carsim="STEER_COMP(1) slope", source="0: none")
+    kingpin_trail_front: float = _p(0.0, "m", "the front kingpin's trail at the ground: how "
+                                    "far ahead of the contact the steering axis meets the "
+                                    "road (caster trail); the lateral force's kingpin moment "
+                                    "is -trail Fy", -0.2, 0.2,
+                                    carsim="R tan(A_CASTER(1,s)) + X_KPO(1,s) (mean)",
+                                    source="0: none")
+    kingpin_offset_front: float = _p(0.0, "m", "the front kingpin's offset at the ground: how "
+                                     "far inboard of the contact the steering axis meets the "
+                                     "road (scrub radius); the longitudinal force's kingpin "
+                                     "moment is -+offset Fx (left, right)", -0.2, 0.2,
+                                     carsim="L_KPO(1,s) - R tan(A_KPI(1,s)) (mean)",
+                                     source="0: none")
     # --- aerodynamic lift (14-DOF; 0 = none) ------------------------------------------------
     lift_area_front: float = _p(0.0, "m^2", "aerodynamic lift of the front axle: lift "
                                 "coefficient times area, the force 0.5 rho ClA u^2 acts up on "
@@ -520,7 +537,7 @@ PARAMETER_NAMES: tuple[str, ...] = tuple(PARAMETER_SPECS)
 COMPLIANCE_PARAMETERS: tuple[str, ...] = (
     "steer_compliance_fy_front", "steer_compliance_fy_rear", "steer_compliance_mz_front",
     "steer_compliance_mz_rear", "camber_compliance_fy_front", "camber_compliance_fy_rear",
-    "lateral_compliance_front", "lateral_compliance_rear",
+    "lateral_compliance_front", "lateral_compliance_rear", "steering_compliance",
 )
 
 #: The paper's eleven design variables (Section 4), in the order of Table 1.
