@@ -275,6 +275,8 @@ def test_cclass_roll_mode_as_the_readme_says(tmp_path: Path,
     # into the roll mode (5.305 Hz, zeta 0.349 before them); session 7's anti-squat and
     # anti-dive levers couple the tyres' longitudinal forces into it (5.3184 before them);
     # session 8's wheels swinging with their axle roll (and the pitch coupling) take the
-    # unsprung masses' lateral inertia out of the body's roll (5.3186 Hz, zeta 0.355 before)
-    assert extended.roll.natural_frequency_hz == pytest.approx(5.5568, abs=0.0001)
+    # unsprung masses' lateral inertia out of the body's roll (5.3186 Hz, zeta 0.355 before;
+    # 5.5568 with them), and the steering system's compliance (STEER_COMP) yields the
+    # front wheels to their kingpin moment
+    assert extended.roll.natural_frequency_hz == pytest.approx(5.5262, abs=0.0001)
     assert extended.roll.damping_ratio == pytest.approx(0.353, abs=0.0005)

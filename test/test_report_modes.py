@@ -72,6 +72,6 @@ def test_report_has_the_modes_table_bode_plots_and_polish(
         assert basic["roll_damping_ratio"] == pytest.approx(0.636, abs=5e-4)
         extended = carsim[f"CarSim {CCLASS.name}, extended import (.par tables)"]
         assert extended["import"] == "extended" and extended["speed_kmh"] == 120.0
-        assert extended["roll_natural_frequency_hz"] == pytest.approx(5.5568, abs=1e-4)
+        assert extended["roll_natural_frequency_hz"] == pytest.approx(5.5262, abs=1e-4)
         assert extended["roll_damping_ratio"] == pytest.approx(0.353, abs=5e-4)
-        assert "extended import (.par tables)</td><td>120</td><td>5.319</td>" in page
+        assert "extended import (.par tables)</td><td>120</td><td>5.526</td>" in page

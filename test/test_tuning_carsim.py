@@ -48,7 +48,7 @@ def test_cclass_dlc_tuning_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixt
     config.write_text(yaml.safe_dump(data))
     out = tmp_path / "tune"
     capsys.readouterr()
-    assert vrs(["tune", "--config", str(config), "--out", str(out), "--generations", "5",
+    assert vrs(["tune", "--config", str(config), "--out", str(out), "--generations", "8",
                 "--population", "12", "--workers", "1", "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
     # the initial design is the .par vehicle: it reproduces the twin bump (to 1e-5: with
